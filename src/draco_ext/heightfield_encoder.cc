@@ -13,6 +13,7 @@
 #include "hfcore/encoder.h"
 #include "hfcore/geometry/mls.h"
 #include "hfcore/geometry/neighbours.h"
+#include "hfcore/geometry/unique_points.h"
 #include "hfcore/metrics.h"
 #include "hfcore/parallel.h"
 #include "hfdraco/hfdraco.h"
@@ -69,6 +70,7 @@ hf::CodecOptions ToCodecOptions(const HeightFieldEncoderOptions &o) {
 // The decoded cloud: positions (filled later) and every other attribute of `input`, taken
 // from the input point nearest to each resampled point.
 draco::Status BuildOutputCloud(const draco::PointCloud &input, const hf::PointList &input_points,
+                               const std::vector<uint32_t> &input_index,
                                const hf::PointList &resampled, int threads,
                                draco::PointCloud *out) {
   const size_t n = resampled.size();
@@ -101,7 +103,7 @@ draco::Status BuildOutputCloud(const draco::PointCloud &input, const hf::PointLi
     dst->set_unique_id(src->unique_id());
     std::vector<uint8_t> value(src->byte_stride());
     for (size_t i = 0; i < n; ++i) {
-      src->GetValue(src->mapped_index(draco::PointIndex(nearest[i])), value.data());
+      src->GetValue(src->mapped_index(draco::PointIndex(input_index[nearest[i]])), value.data());
       dst->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), value.data());
     }
   }
@@ -138,8 +140,10 @@ draco::Status EncodeContainer(const draco::PointCloud &pc, const draco::EncoderO
 
 // Positions and, where usable, normals of the input, and the codec options.
 struct EncoderInput {
-  hf::PointList points;
+  hf::PointList points;   // distinct positions (hfcore/geometry/unique_points.h)
   hf::PointList normals;  // empty if the input has none (or unusable ones)
+  std::vector<uint32_t> input_index;  // index in the input of each of `points`
+  size_t input_points = 0;            // all of them, duplicates included
   hf::CodecOptions codec;
 };
 
@@ -155,6 +159,18 @@ draco::StatusOr<EncoderInput> PrepareInput(const draco::PointCloud &input,
       in.normals.clear();
       break;
     }
+  }
+  for (const hf::Vec3 &p : in.points)
+    if (!p.allFinite()) return InvalidParameter("the point cloud has non-finite coordinates");
+  // Exact duplicates go (the first of each stays): they break the neighbour-based estimates.
+  in.input_points = in.points.size();
+  in.input_index = hf::UniquePointIndices(in.points);
+  if (in.input_index.size() < in.points.size()) {
+    if (in.input_index.size() == 1)
+      return InvalidParameter("all " + std::to_string(in.input_points) +
+                              " points are at the same position: there is no surface to code");
+    in.points = hf::SelectPoints(in.points, in.input_index);
+    if (!in.normals.empty()) in.normals = hf::SelectPoints(in.normals, in.input_index);
   }
   in.codec = ToCodecOptions(options);
   if (options.log) {
@@ -333,8 +349,9 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   hf::GeometrySection geometry = std::move(geometry_or).value();
 
   draco::PointCloud decoded;
-  DRACO_RETURN_IF_ERROR(BuildOutputCloud(input, points, hf::ReconstructPoints(prepared.patches),
-                                         options.threads, &decoded));
+  DRACO_RETURN_IF_ERROR(BuildOutputCloud(input, points, in.input_index,
+                                         hf::ReconstructPoints(prepared.patches), options.threads,
+                                         &decoded));
   const draco::EncoderOptions draco_options = MakeDracoOptions(options, decoded);
 
   // Everything but the wavelet data: measure it with an empty position section.
@@ -346,7 +363,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
       EncodeContainer(decoded, draco_options, prepared.geometry_section, empty.bytes, out));
   const double overhead_bytes = static_cast<double>(out->size() - empty.bytes.size());
 
-  const double n_in = static_cast<double>(points.size());
+  const double n_in = static_cast<double>(in.input_points);  // bits per *input* point
   const double diagonal = prepared.bbox_diagonal;
   hf::PositionSection section;
   hf::PointList decoded_points;
@@ -386,7 +403,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   DRACO_RETURN_IF_ERROR(
       EncodeContainer(decoded, draco_options, prepared.geometry_section, section.bytes, out));
 
-  rep.input_points = points.size();
+  rep.input_points = in.input_points;
   rep.output_points = decoded.num_points();
   rep.patches = prepared.patches.patches.size();
   rep.file_bytes = out->size();

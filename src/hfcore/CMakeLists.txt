@@ -17,6 +17,7 @@ add_library(hfcore STATIC
   geometry/parameterization.cc
   geometry/resampling.cc
   geometry/height_field_builder.cc
+  geometry/unique_points.cc
   patch.cc
   # coding/: arithmetic coder, masks, wavelet, tarp, syntax, rate allocation
   coding/bit_io.cc

@@ -243,7 +243,11 @@ Status QuantizeFrame(const StreamHeader &s, const Vec3 &origin, const Vec3 &u, c
     mantissa = 0;
     ++e;
   }
-  if (e < -128 || e > 127) return InvalidArgument("patch frame: cell size out of range");
+  if (e < -128 || e > 127) {
+    return InvalidArgument("patch frame: cell size " + std::to_string(cell_size) +
+                           " outside the codable range 2^-128..2^127 (coordinate range too "
+                           "small or too large)");
+  }
   out->cell_mantissa = static_cast<uint16_t>(mantissa);
   out->cell_exponent = static_cast<int8_t>(e);
   out->width = width;
