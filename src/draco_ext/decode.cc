@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <new>
+#include <stdexcept>
 #include <utility>
 
 #include "draco/compression/decode.h"
@@ -18,6 +20,9 @@ constexpr int64_t kDracoHeaderSize = 11;
 draco::Status DecodeError(const draco::Status &status, const char *what) {
   return draco::Status(status.code(), std::string(what) + ": " + status.error_msg_string());
 }
+
+draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeGeometryUnguarded(
+    draco::DecoderBuffer *buffer);
 
 }  // namespace
 
@@ -80,6 +85,27 @@ draco::StatusOr<DracoHeaderInfo> ReadDracoHeader(const draco::DecoderBuffer &buf
 }
 
 draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeGeometry(draco::DecoderBuffer *buffer) {
+  // Draco's decoders size their arrays from counts in the file before reading the data those
+  // counts describe (e.g. PointAttribute::Reset(num_points) of the sequential point-cloud
+  // decoder), so a few crafted bytes can ask for more memory than exists. The allocation
+  // then throws; report it instead of terminating the process.
+  try {
+    return DecodeGeometryUnguarded(buffer);
+  } catch (const std::bad_alloc &) {
+    return draco::Status(draco::Status::DRACO_ERROR,
+                         "out of memory while decoding: the file declares more data than can be "
+                         "allocated (corrupt or crafted file?)");
+  } catch (const std::length_error &) {
+    return draco::Status(draco::Status::DRACO_ERROR,
+                         "the file declares an array too large to allocate (corrupt or crafted "
+                         "file?)");
+  }
+}
+
+namespace {
+
+draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeGeometryUnguarded(
+    draco::DecoderBuffer *buffer) {
   if (buffer == nullptr) {
     return draco::Status(draco::Status::INVALID_PARAMETER, "DecodeGeometry: null buffer");
   }
@@ -116,6 +142,8 @@ draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeGeometry(draco::Decode
   }
   return std::move(decoded).value();
 }
+
+}  // namespace
 
 const draco::Mesh *AsMesh(const draco::PointCloud *geometry) {
   return dynamic_cast<const draco::Mesh *>(geometry);

@@ -1,5 +1,7 @@
 #include "draco_ext/heightfield_attributes_decoder.h"
 
+#include <cmath>
+
 #include "draco_ext/heightfield_point_cloud_decoder.h"
 #include "draco_ext/status_convert.h"
 
@@ -31,6 +33,10 @@ bool HeightFieldAttributesDecoder::DecodePortableAttributes(draco::DecoderBuffer
   for (size_t i = 0; i < p.size(); ++i) {
     const float xyz[3] = {static_cast<float>(p[i].x()), static_cast<float>(p[i].y()),
                           static_cast<float>(p[i].z())};
+    // Only a corrupt frame or bit-plane range can put a point beyond float32.
+    if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2]))
+      return owner_->Fail(draco::Status(draco::Status::DRACO_ERROR,
+                                        "decoded positions exceed the float32 range (corrupt file)"));
     att->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), xyz);
   }
   return true;

@@ -10,10 +10,51 @@
 #include "draco_ext/status_convert.h"
 
 namespace hfdraco {
+namespace {
+
+// Draco's sequential controller for the other attributes, with a cap on what its descriptors
+// may ask for: Draco sizes every attribute as points x byte stride before reading its values,
+// and a constant attribute costs almost no bytes, so only a per-point cap bounds the memory.
+class GuardedSequentialController : public draco::SequentialAttributeDecodersController {
+ public:
+  GuardedSequentialController(HeightFieldPointCloudDecoder *owner, uint32_t num_points)
+      : draco::SequentialAttributeDecodersController(
+            std::make_unique<draco::LinearSequencer>(num_points)),
+        owner_(owner) {}
+
+  bool DecodeAttributesDecoderData(draco::DecoderBuffer *buffer) override {
+    if (!draco::SequentialAttributeDecodersController::DecodeAttributesDecoderData(buffer))
+      return owner_->Fail(draco::Status(draco::Status::DRACO_ERROR,
+                                        "corrupt attribute descriptors"));
+    for (int i = 0; i < GetNumAttributes(); ++i) {
+      const draco::PointAttribute *att = owner_->point_cloud()->attribute(GetAttributeId(i));
+      if (att == nullptr)
+        return owner_->Fail(draco::Status(draco::Status::DRACO_ERROR, "missing attribute"));
+      if (!owner_->AddOtherAttributeBytes(att->byte_stride())) return false;
+    }
+    return true;
+  }
+
+ private:
+  HeightFieldPointCloudDecoder *owner_;
+};
+
+}  // namespace
 
 bool HeightFieldPointCloudDecoder::Fail(const draco::Status &status) {
   if (error_.ok()) error_ = status;
   return false;
+}
+
+bool HeightFieldPointCloudDecoder::AddOtherAttributeBytes(int64_t bytes_per_point) {
+  // Draco decodes every descriptor before it allocates any values, so the sum is checked in
+  // time.
+  other_attribute_bytes_ += bytes_per_point;
+  if (other_attribute_bytes_ <= kMaxOtherAttributeBytesPerPoint) return true;
+  return Fail(draco::Status(draco::Status::DRACO_ERROR,
+                            "the attributes besides POSITION declare more than " +
+                                std::to_string(kMaxOtherAttributeBytesPerPoint) +
+                                " bytes per point"));
 }
 
 bool HeightFieldPointCloudDecoder::DecodeGeometryData() {
@@ -38,8 +79,7 @@ bool HeightFieldPointCloudDecoder::CreateAttributesDecoder(int32_t att_decoder_i
   if (type == kSequentialAttributesDecoderType) {
     return SetAttributesDecoder(
         att_decoder_id,
-        std::make_unique<draco::SequentialAttributeDecodersController>(
-            std::make_unique<draco::LinearSequencer>(point_cloud()->num_points())));
+        std::make_unique<GuardedSequentialController>(this, point_cloud()->num_points()));
   }
   return Fail(draco::Status(draco::Status::DRACO_ERROR,
                             "unknown attribute decoder type " + std::to_string(type)));

@@ -4,10 +4,16 @@
 #ifndef DRACO_EXT_HEIGHTFIELD_POINT_CLOUD_DECODER_H_
 #define DRACO_EXT_HEIGHTFIELD_POINT_CLOUD_DECODER_H_
 
+#include <cstdint>
+
 #include "draco/compression/point_cloud/point_cloud_decoder.h"
 #include "hfcore/decoder.h"
 
 namespace hfdraco {
+
+// Cap on the bytes per point (sum of byte strides) of the attributes other than POSITION that a
+// height-field file may declare (docs/bitstream.md, "Limits").
+constexpr int64_t kMaxOtherAttributeBytesPerPoint = 256;
 
 class HeightFieldPointCloudDecoder : public draco::PointCloudDecoder {
  public:
@@ -15,6 +21,9 @@ class HeightFieldPointCloudDecoder : public draco::PointCloudDecoder {
   // The first error met while decoding (OK if none was recorded).
   const draco::Status &error() const { return error_; }
   bool Fail(const draco::Status &status);
+  // Counts the bytes per point of an attribute besides POSITION against
+  // kMaxOtherAttributeBytesPerPoint (false, with the error recorded, beyond it).
+  bool AddOtherAttributeBytes(int64_t bytes_per_point);
 
  protected:
   bool DecodeGeometryData() override;
@@ -23,6 +32,7 @@ class HeightFieldPointCloudDecoder : public draco::PointCloudDecoder {
  private:
   hf::GeometrySection geometry_;
   draco::Status error_;
+  int64_t other_attribute_bytes_ = 0;
 };
 
 }  // namespace hfdraco

@@ -216,7 +216,9 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
     }
     out.encodings[i] = std::move(encoding).value();
     out.coefficients[i] = std::move(coefficients);
-    if (out.encodings[i].num_passes > 0 && out.encodings[i].max_exponent > 127)
+    if (out.encodings[i].num_passes > 0 &&
+        (out.encodings[i].max_exponent > 127 ||
+         out.encodings[i].max_exponent - out.stream.height_min_exponent >= kMaxBitplanes))
       statuses[i] = InvalidArgument("heights too large for the bit-plane range");
   });
   for (const Status &st : statuses) HF_RETURN_IF_ERROR(st);

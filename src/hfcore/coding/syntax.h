@@ -24,14 +24,18 @@ constexpr uint32_t kMaxPatches = 1u << 20;
 constexpr uint32_t kMaxGridSide = 1u << 15;       // grid width or height, cells
 constexpr uint64_t kMaxTotalCells = 1ull << 27;   // sum of W*H over all patches
 constexpr int kMaxWaveletLevels = 8;
-constexpr int kMaxBitplanes = 64;                 // e_max - e_min + 1
+// e_max - e_min + 1. With at most 52 planes every reconstruction (1.5 T plus the refinement
+// steps down to 2^(e_min - 1)) is exact in binary64, so |c| < 2^(e_max + 1) always holds.
+constexpr int kMaxBitplanes = 52;
 constexpr uint32_t kMaxPassesPerPatch = 2 * kMaxBitplanes - 1;
 // Decoding time and memory grow with the grid cells (W*H) and, for the heights, with cells
 // times coding passes, not with the bytes that carry them (a decoder reads zeros past the end
-// of an arithmetic-coded stream). These ratios tie both to bytes actually present; the encoder
-// pads a stream with zero bytes in the (never seen) case that a valid file would break them.
-constexpr uint64_t kMaxCellsPerMaskByte = 4096;       // sum W*H <= this * mask bytes
-constexpr uint64_t kMaxCellPassesPerByte = 1u << 16;  // sum W*H*passes <= this * (mask + stream bytes)
+// of an arithmetic-coded stream). These ratios tie both to bytes actually present; real scans
+// stay below 1/6 and 1/10 of them (38-172 cells per mask byte, at most ~820 cell passes per
+// byte), and where a file would break them (a large, perfectly rectangular mask) the encoder
+// pads the stream with zero bytes, which decode as the zeros a decoder reads past the end.
+constexpr uint64_t kMaxCellsPerMaskByte = 1024;   // sum W*H <= this * mask bytes
+constexpr uint64_t kMaxCellPassesPerByte = 8192;  // sum W*H*passes <= this * (mask + stream)
 
 // Fewest mask bytes, and fewest position-stream bytes, the caps allow.
 uint64_t MinMaskBytes(uint64_t total_cells);
