@@ -59,7 +59,7 @@ if(HFDRACO_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(HFDRACO_FUZZ OR HFDRACO_BUILD_TESTS)
+if(HFDRACO_FUZZ OR HFDRACO_BUILD_TESTS OR HFDRACO_BUILD_TOOLS)
   add_subdirectory(fuzz)
 endif()
 

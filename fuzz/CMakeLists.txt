@@ -25,8 +25,11 @@ if(HFDRACO_FUZZ)
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
     hfdraco_target_defaults(fuzz_${target})
   endforeach()
+endif()
 
-  # Splits encoder outputs (.drc) into seeds for every target (scripts/fuzz_seeds.sh).
+# Splits encoder outputs (.drc) into seeds for every target (scripts/fuzz_seeds.sh); built
+# with the tools, so that any build's bin/ can make the seeds.
+if(HFDRACO_BUILD_TOOLS)
   add_executable(hfdraco_fuzz_seeds make_seeds.cc)
   target_link_libraries(hfdraco_fuzz_seeds PRIVATE hfdraco)
   hfdraco_target_defaults(hfdraco_fuzz_seeds)

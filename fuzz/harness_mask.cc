@@ -1,6 +1,6 @@
 // Fuzz target "mask": the context-coded support masks and the wavelet layouts built on them.
 // Input: u8 count (1 + count % 4 masks); per mask u16 width - 1, u16 height - 1 (each taken
-// modulo 1024; at most 2^20 cells in all); then the arithmetic-coded stream.
+// modulo 1024; at most 2^16 cells in all); then the arithmetic-coded stream.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -31,7 +31,7 @@ std::string CheckLayouts(const std::vector<uint8_t> &mask, int width, int height
       return "zero padding codes fewer coefficients than masked cells";
     for (size_t i = 0; i < layout.subband_index.size(); ++i)
       if (layout.subband_index[i] >= layout.subbands.size()) return "subband index out of range";
-    if (mask.size() > (1u << 16)) continue;  // the round trip below is the slow part
+    if (mask.size() > (1u << 14)) continue;  // the round trip below is the slow part
     std::vector<double> heights(mask.size());
     for (size_t i = 0; i < heights.size(); ++i)
       heights[i] = mask[i] ? std::sin(0.37 * static_cast<double>(i)) + 0.01 * (i % 7) : 0.0;
@@ -58,7 +58,7 @@ std::string RunMask(const uint8_t *data, size_t size) {
     heights[k] = 1 + in.U16() % 1024;
     cells += static_cast<size_t>(widths[k]) * heights[k];
   }
-  if (cells > (size_t{1} << 20)) return "";  // keeps every execution fast
+  if (cells > (size_t{1} << 16)) return "";  // keeps every execution fast
 
   hf::ArithmeticDecoder decoder(in.rest(), in.rest_size());
   hf::MaskModels models;

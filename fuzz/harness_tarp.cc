@@ -3,7 +3,7 @@
 // Input: u8 flags (bits 0-1: patches - 1; bit 2: zero padding; bits 3-6: levels % 9);
 // s8 e_min (clamped to -100..100); u8 cut (0: complete stream; else the stream is declared
 // `cut` bytes longer than the data holds); per patch: u8 width - 1, u8 height - 1, u8 planes
-// (% 64: e_max = e_min + planes), u8 passes (% (2 planes + 2)), then the mask, one bit per
+// (% 64: e_max = e_min + planes; 52 or more must be refused by the position header), u8 passes (% (2 planes + 2)), then the mask, one bit per
 // cell, MSB first (cells past the end of the input are in the mask); then the stream.
 #include <algorithm>
 #include <cmath>
@@ -12,6 +12,8 @@
 
 #include "fuzz/harness.h"
 #include "fuzz/harness_util.h"
+#include "hfcore/coding/bit_io.h"
+#include "hfcore/coding/syntax.h"
 #include "hfcore/coding/tarp_interleave.h"
 #include "hfcore/coding/wavelet.h"
 
@@ -35,6 +37,21 @@ std::string RunTarp(const uint8_t *data, size_t size) {
     const int planes = in.U8() % 64;
     plans[k].max_exponent = min_exponent + planes;
     plans[k].passes = in.U8() % (2 * planes + 2);
+    if (planes >= hf::kMaxBitplanes && plans[k].passes > 0) {
+      if (plans[k].max_exponent > 127) return "";  // no header can say so
+      // Beyond binary64's precision: the position header must refuse such a patch.
+      hf::StreamHeader stream;
+      stream.height_min_exponent = static_cast<int8_t>(min_exponent);
+      hf::WaveletStreamHeader header;
+      header.passes = static_cast<uint32_t>(plans[k].passes);
+      header.max_exponent = static_cast<int8_t>(plans[k].max_exponent);
+      hf::BitWriter writer;
+      hf::WriteWaveletStreamHeader(stream, header, &writer);
+      hf::BitReader reader(writer.bytes().data(), writer.bytes().size());
+      if (hf::ParseWaveletStreamHeader(stream, &reader, &header).ok())
+        return "a position header with " + std::to_string(planes + 1) + " bit planes parses";
+      return "";
+    }
     std::vector<uint8_t> mask(static_cast<size_t>(width) * height, 1);
     size_t taken = 0;
     const uint8_t *bits = in.Take((mask.size() + 7) / 8, &taken);
@@ -46,7 +63,7 @@ std::string RunTarp(const uint8_t *data, size_t size) {
   std::vector<const hf::WaveletLayout *> layout_ptrs(patches);
   for (int k = 0; k < patches; ++k) layout_ptrs[k] = &layouts[k];
 
-  if (hf::TarpCellPasses(layout_ptrs, plans) > (uint64_t{1} << 22)) return "";  // stay fast
+  if (hf::TarpCellPasses(layout_ptrs, plans) > (uint64_t{1} << 20)) return "";  // stay fast
 
   const size_t present = in.rest_size();
   const size_t declared = present + cut;

@@ -34,6 +34,24 @@ class InputReader {
   size_t position_ = 0;
 };
 
+// Draco 1.5.5 sizes a point cloud's attribute arrays from the int32 point count after the
+// header before it reads any value (PointAttribute::Reset), and its metadata decoder sizes
+// strings and arrays from varints; a few bytes can make it allocate gigabytes, which the
+// sanitizer reports as out of memory. That is Draco's (fuzz/README.md); inputs that make a
+// stock decoder do it are skipped so that the fuzzers look for problems of ours.
+inline bool StockDracoWouldOverAllocate(const uint8_t *data, size_t size) {
+  if (size < 11 || data[0] != 'D' || data[1] != 'R' || data[2] != 'A' || data[3] != 'C' ||
+      data[4] != 'O')
+    return false;
+  if (data[7] == 0 && data[8] == 0xC8) return false;  // height field: ours, never skipped
+  if ((data[9] | (data[10] << 8)) != 0) return true;   // metadata
+  if (data[7] != 0) return false;                      // meshes check their counts
+  if (size < 15) return false;
+  const int64_t points = static_cast<int32_t>(data[11] | (data[12] << 8) | (data[13] << 16) |
+                                              (static_cast<uint32_t>(data[14]) << 24));
+  return points > (int64_t{1} << 20);
+}
+
 }  // namespace fuzz
 }  // namespace hfdraco
 

@@ -76,7 +76,7 @@ int SplitFile(const fs::path &out, const fs::path &path) {
   int count = 0;
   for (const hf::PatchHeader &h : g.headers) {
     if (count == 4 || h.width > 1024 || h.height > 1024 ||
-        cells + static_cast<size_t>(h.width) * h.height > (size_t{1} << 20))
+        cells + static_cast<size_t>(h.width) * h.height > (size_t{1} << 16))
       break;
     PutU16(&mask_seed, h.width - 1);
     PutU16(&mask_seed, h.height - 1);

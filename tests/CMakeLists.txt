@@ -82,3 +82,16 @@ if(NOT HFDRACO_SANITIZE)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(InstallAndFindPackage PROPERTIES TIMEOUT 300)
 endif()
+
+# Hardening (issue 6): degenerate encoder input; caps, truncation and crafted files; identical
+# bytes across runs of the tools; every fuzz finding (testdata/regressions/) replayed.
+hfdraco_add_test(test_hardening_encoder test_hardening_encoder.cc util/draco_fixtures.cc
+                 LIBS hfdraco)
+hfdraco_add_test(test_hardening_limits test_hardening_limits.cc util/draco_fixtures.cc
+                 LIBS hfdraco)
+hfdraco_add_test(test_hardening_determinism test_hardening_determinism.cc)
+if(TARGET hfdraco_encoder AND TARGET hfdraco_gltf AND TARGET hfdraco_make_surface)
+  add_dependencies(test_hardening_determinism hfdraco_encoder hfdraco_gltf hfdraco_make_surface)
+endif()
+hfdraco_add_test(test_hardening_regressions test_hardening_regressions.cc
+                 LIBS hfdraco_fuzz_harness)
