@@ -7,22 +7,8 @@ build="${1:-$root/build}"
 shift || true
 
 # Packages: third_party/debian-packages.txt (+ any given in HFDRACO_EXTRA_PACKAGES).
-mapfile -t wanted < <(grep -v '^\s*#' "$root/third_party/debian-packages.txt" | grep -v '^\s*$')
-wanted+=(${HFDRACO_EXTRA_PACKAGES:-})
-missing=()
-for p in "${wanted[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "setup: installing ${missing[*]}"
-  sudo_cmd=()
-  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
-  export DEBIAN_FRONTEND=noninteractive
-  if ! "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"; then
-    "${sudo_cmd[@]}" apt-get update
-    "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
-  fi
-fi
+# shellcheck disable=SC2086
+"$root/scripts/install_packages.sh" ${HFDRACO_EXTRA_PACKAGES:-}
 
 # Khronos glTF-Validator for the glTF tests: npm package, pinned, into <build>/node (where
 # tests/test_gltf_tool.cc looks). Without npm or network the validator checks are skipped.
