@@ -18,10 +18,16 @@ jobs="$(nproc)"
 export CC=clang-14 CXX=clang++-14
 [ -x /usr/bin/llvm-symbolizer-14 ] && export ASAN_SYMBOLIZER_PATH=/usr/bin/llvm-symbolizer-14
 
-# 1. The test suite under ASan + UBSan (RelWithDebInfo: about 10x faster than Debug under the
-# sanitizers). Reports go to files as well, so that none can hide behind an exit code.
+# Both builds: RelWithDebInfo (about 10x faster than Debug under the sanitizers), with line
+# tables only: reports still name function, file and line, and the build takes ~20 % less time
+# (measured: 251 s against 308 s for the sanitized build on 2 cores) and a third of the disk.
+build_type=(-DCMAKE_BUILD_TYPE=RelWithDebInfo
+            "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -gline-tables-only -DNDEBUG")
+
+# 1. The test suite under ASan + UBSan. Reports go to files as well, so that none can hide
+# behind an exit code.
 start=$SECONDS
-cmake -S "$root" -B "$sanitize" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHFDRACO_SANITIZE=ON >/dev/null
+cmake -S "$root" -B "$sanitize" "${build_type[@]}" -DHFDRACO_SANITIZE=ON >/dev/null
 cmake --build "$sanitize" -j"$jobs"
 reports="$sanitize/sanitizer-reports"
 rm -rf "$reports" && mkdir -p "$reports"
@@ -41,7 +47,7 @@ unset ASAN_OPTIONS UBSAN_OPTIONS
 # 2. The fuzz targets: our libraries with libFuzzer's coverage instrumentation (libdraco.so is
 # Debian's, not instrumented), seeds from the sanitized build's tools.
 start=$SECONDS
-cmake -S "$root" -B "$fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHFDRACO_FUZZ=ON \
+cmake -S "$root" -B "$fuzz" "${build_type[@]}" -DHFDRACO_FUZZ=ON \
   -DHFDRACO_BUILD_TESTS=OFF -DHFDRACO_BUILD_TOOLS=OFF >/dev/null
 cmake --build "$fuzz" -j"$jobs" --target fuzz_decode fuzz_headers fuzz_mask fuzz_tarp fuzz_gltf_expand
 "$root/scripts/fuzz_seeds.sh" "$sanitize/bin" "$fuzz/seeds"
