@@ -46,6 +46,11 @@ hfdraco_add_test(test_metrics test_metrics.cc LIBS hfdraco)
 if(TARGET hfdraco_metrics)
   add_dependencies(test_metrics hfdraco_metrics)
 endif()
+# Exact point-to-mesh distance and the e_mesh figures (also runs hfdraco_metrics).
+hfdraco_add_test(test_mesh_distance test_mesh_distance.cc)
+if(TARGET hfdraco_metrics)
+  add_dependencies(test_mesh_distance hfdraco_metrics)
+endif()
 
 # Height-field geometry pipeline: miniball, rectangle, orientation, partition, parameterization,
 # patch data model, resampling and the whole builder on generated surfaces.

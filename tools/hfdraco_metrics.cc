@@ -1,7 +1,8 @@
 // hfdraco_metrics: geometry error of a decoded point set against the original.
 //   hfdraco_metrics [-json] [-threads N] [-raw_points] ORIGINAL DECODED
-// Reports the paper's symmetric MLS error E_rms (Ochotta & Saupe 2004, Section 2.1), MPEG D1/D2
-// and the Hausdorff distance. Definitions: docs/metrics.md.
+// Reports the paper's symmetric MLS error E_rms (Ochotta & Saupe 2004, Section 2.1), MPEG D1/D2,
+// the Hausdorff distance and, where ORIGINAL has faces, the exact mesh error e_mesh.
+// Definitions: docs/metrics.md.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,7 +21,8 @@ namespace {
 void PrintUsage() {
   std::fprintf(stderr,
                "Usage: hfdraco_metrics [-json] [-threads N] [-raw_points] ORIGINAL DECODED\n"
-               "  ORIGINAL, DECODED  point sets (.ply or .obj); their normals, if any, serve D2\n"
+               "  ORIGINAL, DECODED  point sets (.ply or .obj); their normals, if any, serve D2;\n"
+               "                     an ORIGINAL with faces also gives the exact mesh error\n"
                "  -json              print one JSON object instead of the report\n"
                "  -threads N         worker threads (default: all cores)\n"
                "  -raw_points        MLS terms from the points themselves instead of their\n"
@@ -50,6 +52,28 @@ bool LoadPointSet(const std::string &path, LoadedSet *out, std::string *error) {
   }
   out->points = std::move(points).value();
   out->normals = hfdraco::ExtractVec3Attribute(*cloud, draco::GeometryAttribute::NORMAL);
+  return true;
+}
+
+// The faces of ORIGINAL, read as a mesh (its point positions for the other measures stay those
+// of the point-cloud reading). No faces is not an error: `note` then says why there is no e_mesh.
+bool LoadMesh(const std::string &path, hf::TriangleMesh *mesh, std::string *note,
+              std::string *error) {
+  mesh->vertices.clear();
+  mesh->faces.clear();
+  auto read = hfdraco::ReadGeometryFile(path);
+  if (!read.ok()) {
+    *note = "ORIGINAL could not be read as a mesh (" + read.status().error_msg_string() +
+            "): no exact mesh error";
+    return true;
+  }
+  auto extracted = hfdraco::ExtractTriangleMesh(*read.value());
+  if (!extracted.ok()) {
+    *error = "'" + path + "': " + extracted.status().error_msg_string();
+    return false;
+  }
+  *mesh = std::move(extracted).value();
+  if (mesh->faces.empty()) *note = "ORIGINAL has no faces: no exact mesh error (e_mesh)";
   return true;
 }
 
@@ -86,7 +110,7 @@ std::string Db(double v) {
 }
 
 void PrintJson(const std::string &original_path, const std::string &decoded_path, bool raw_points,
-               const hf::GeometryErrors &e, double seconds) {
+               const hf::GeometryErrors &e, const std::string &mesh_note, double seconds) {
   std::printf("{\"original\": %s, \"decoded\": %s, ", JsonString(original_path).c_str(),
               JsonString(decoded_path).c_str());
   std::printf("\"original_points\": %zu, \"decoded_points\": %zu, ", e.original_points,
@@ -113,12 +137,27 @@ void PrintJson(const std::string &original_path, const std::string &decoded_path
   std::printf("\"hausdorff_decoded_to_original\": %s, \"hausdorff_original_to_decoded\": %s, ",
               JsonNumber(e.hausdorff_decoded_to_original).c_str(),
               JsonNumber(e.hausdorff_original_to_decoded).c_str());
-  std::printf("\"hausdorff\": %s, \"seconds\": %s}\n", JsonNumber(e.hausdorff).c_str(),
-              JsonNumber(seconds).c_str());
+  std::printf("\"hausdorff\": %s, ", JsonNumber(e.hausdorff).c_str());
+  std::printf("\"has_mesh\": %s, ", e.has_mesh ? "true" : "false");
+  if (e.has_mesh) {
+    std::printf("\"mesh_faces\": %zu, \"mesh_faces_skipped\": %zu, ", e.mesh_faces,
+                e.mesh_faces_skipped);
+    std::printf("\"e_mesh_rms\": %s, \"e_mesh_max\": %s, \"e_mesh_sym\": %s, ",
+                JsonNumber(e.e_mesh_rms).c_str(), JsonNumber(e.e_mesh_max).c_str(),
+                JsonNumber(e.e_mesh_sym).c_str());
+    std::printf("\"e_mesh_rms_units\": %s, \"e_mesh_max_units\": %s, \"e_mesh_sym_units\": %s, ",
+                JsonNumber(e.e_mesh_rms_units).c_str(), JsonNumber(e.e_mesh_max_units).c_str(),
+                JsonNumber(e.e_mesh_sym_units).c_str());
+    std::printf("\"e_mesh_rms_psnr\": %s, \"e_mesh_sym_psnr\": %s, ",
+                JsonNumber(e.e_mesh_rms_psnr).c_str(), JsonNumber(e.e_mesh_sym_psnr).c_str());
+  } else {
+    std::printf("\"mesh_note\": %s, ", JsonString(mesh_note).c_str());
+  }
+  std::printf("\"seconds\": %s}\n", JsonNumber(seconds).c_str());
 }
 
 void PrintReport(const std::string &original_path, const std::string &decoded_path, bool raw_points,
-                 const hf::GeometryErrors &e, double seconds) {
+                 const hf::GeometryErrors &e, const std::string &mesh_note, double seconds) {
   const double unit = 1e-4 * e.bbox_diagonal;
   std::printf("original: %s (%zu points)\n", original_path.c_str(), e.original_points);
   std::printf("decoded:  %s (%zu points)\n", decoded_path.c_str(), e.decoded_points);
@@ -146,6 +185,20 @@ void PrintReport(const std::string &original_path, const std::string &decoded_pa
       "original->decoded %.6e)\n",
       e.hausdorff, e.hausdorff / unit, e.hausdorff_decoded_to_original,
       e.hausdorff_original_to_decoded);
+  if (e.has_mesh) {
+    std::printf("Exact mesh error (decoded points to the original's %zu triangles", e.mesh_faces);
+    if (e.mesh_faces_skipped > 0) std::printf("; %zu degenerate skipped", e.mesh_faces_skipped);
+    std::printf("):\n");
+    std::printf("  e_mesh rms:                     %.6e  (%.4f units)  PSNR %s dB\n", e.e_mesh_rms,
+                e.e_mesh_rms_units, Db(e.e_mesh_rms_psnr).c_str());
+    std::printf("  e_mesh max:                     %.6e  (%.4f units)\n", e.e_mesh_max,
+                e.e_mesh_max_units);
+    std::printf("  e_mesh_sym = max(e_mesh rms, d(original -> MLS of decoded)):\n");
+    std::printf("                                  %.6e  (%.4f units)  PSNR %s dB\n", e.e_mesh_sym,
+                e.e_mesh_sym_units, Db(e.e_mesh_sym_psnr).c_str());
+  } else if (!mesh_note.empty()) {
+    std::printf("note: %s\n", mesh_note.c_str());
+  }
   std::printf("time: %.3f s\n", seconds);
 }
 
@@ -205,8 +258,15 @@ int main(int argc, char **argv) {
     std::fprintf(stderr, "Error: %s\n", error.c_str());
     return 1;
   }
+  hf::TriangleMesh mesh;
+  std::string mesh_note;
+  if (!LoadMesh(paths[0], &mesh, &mesh_note, &error)) {
+    std::fprintf(stderr, "Error: %s\n", error.c_str());
+    return 1;
+  }
   hf::MetricsOptions options;
   options.threads = threads;
+  if (!mesh.faces.empty()) options.original_mesh = &mesh;
   if (raw_points) options.mls_sampling = hf::MlsSampling::kRawPoints;
   if (!original.normals.empty()) options.original_normals = &original.normals;
   if (!decoded.normals.empty()) options.decoded_normals = &decoded.normals;
@@ -218,10 +278,13 @@ int main(int argc, char **argv) {
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!result.value().has_mesh && mesh_note.empty() && !mesh.faces.empty()) {
+    mesh_note = "ORIGINAL has only degenerate faces: no exact mesh error (e_mesh)";
+  }
   if (json) {
-    PrintJson(paths[0], paths[1], raw_points, result.value(), seconds);
+    PrintJson(paths[0], paths[1], raw_points, result.value(), mesh_note, seconds);
   } else {
-    PrintReport(paths[0], paths[1], raw_points, result.value(), seconds);
+    PrintReport(paths[0], paths[1], raw_points, result.value(), mesh_note, seconds);
   }
   return 0;
 }

@@ -2,6 +2,9 @@
 
 #include <array>
 
+#include "draco_ext/decode.h"
+#include "draco/mesh/mesh.h"
+
 namespace hfdraco {
 namespace {
 
@@ -32,6 +35,19 @@ hf::PointList ExtractVec3Attribute(const draco::PointCloud &pc,
     if (att && att->num_components() == 3) return ReadVec3(*att, pc.num_points());
   }
   return {};
+}
+
+draco::StatusOr<hf::TriangleMesh> ExtractTriangleMesh(const draco::PointCloud &geometry) {
+  hf::TriangleMesh mesh;
+  DRACO_ASSIGN_OR_RETURN(mesh.vertices, ExtractPositions(geometry));
+  const draco::Mesh *draco_mesh = AsMesh(&geometry);
+  if (draco_mesh == nullptr) return mesh;
+  mesh.faces.resize(draco_mesh->num_faces());
+  for (draco::FaceIndex f(0); f < draco_mesh->num_faces(); ++f) {
+    const draco::Mesh::Face &face = draco_mesh->face(f);
+    for (int c = 0; c < 3; ++c) mesh.faces[f.value()][c] = face[c].value();
+  }
+  return mesh;
 }
 
 }  // namespace hfdraco

@@ -5,6 +5,7 @@
 #include "draco/attributes/geometry_attribute.h"
 #include "draco/core/status_or.h"
 #include "draco/point_cloud/point_cloud.h"
+#include "hfcore/mesh_distance.h"
 #include "hfcore/types.h"
 
 namespace hfdraco {
@@ -17,6 +18,11 @@ draco::StatusOr<hf::PointList> ExtractPositions(const draco::PointCloud &pc);
 // cloud has none.
 hf::PointList ExtractVec3Attribute(const draco::PointCloud &pc,
                                    draco::GeometryAttribute::Type type);
+
+// The triangles of `geometry` if it is a draco::Mesh: vertices = the positions of its points
+// (point order), faces = their point indices. A plain point cloud, or a mesh without faces,
+// gives an empty face list. Fails as ExtractPositions does.
+draco::StatusOr<hf::TriangleMesh> ExtractTriangleMesh(const draco::PointCloud &geometry);
 
 }  // namespace hfdraco
 

@@ -166,12 +166,29 @@ StatusOr<GeometryErrors> ComputeGeometryErrors(const PointList &original, const 
   }
   const int threads = options.threads;
 
+  // The exact mesh error needs a mesh with usable faces; without one it is left out.
+  std::unique_ptr<TriangleMeshDistance> built_mesh;
+  const TriangleMeshDistance *mesh = options.original_mesh_distance;
+  if (mesh == nullptr && options.original_mesh != nullptr) {
+    StatusOr<TriangleMeshDistance> built = TriangleMeshDistance::Build(*options.original_mesh);
+    if (!built.ok()) return InvalidArgument("original " + built.status().message());
+    built_mesh.reset(new TriangleMeshDistance(std::move(built).value()));
+    mesh = built_mesh.get();
+  }
+  e.has_mesh = mesh != nullptr && !mesh->empty();
+  if (mesh != nullptr) {
+    e.mesh_faces = mesh->faces_used();
+    e.mesh_faces_skipped = mesh->faces_skipped();
+  }
+
   // The MLS surfaces own k-d trees; the MPEG measures reuse them when both are computed.
+  // The reverse term of e_mesh_sym is the MLS term d(S, Ŝ).
+  const bool need_surfaces = options.compute_mls || e.has_mesh;
   std::unique_ptr<MlsSurface> original_surface, decoded_surface;
   std::unique_ptr<KdTree3> original_tree, decoded_tree;
   MlsOptions mls_options = options.mls;
   mls_options.threads = threads;
-  if (options.compute_mls) {
+  if (need_surfaces) {
     original_surface.reset(new MlsSurface(original, mls_options));
     decoded_surface.reset(new MlsSurface(decoded, mls_options));
   } else {
@@ -191,6 +208,24 @@ StatusOr<GeometryErrors> ComputeGeometryErrors(const PointList &original, const 
     e.e_rms = std::max(e.rms_decoded_to_original, e.rms_original_to_decoded);
     e.e_units = e.e_rms / (1e-4 * e.bbox_diagonal);
     e.psnr = Psnr(e.bbox_diagonal, e.e_rms);
+  }
+
+  if (e.has_mesh) {
+    if (!options.compute_mls) {
+      e.rms_original_to_decoded =
+          RmsSurfaceDistance(*original_surface, *decoded_surface, options.mls_sampling, threads,
+                             &e.mls_failures_original);
+    }
+    const PointsToMeshDistance to_mesh = MeasurePointsToMesh(*mesh, decoded, threads);
+    const double unit = 1e-4 * e.bbox_diagonal;
+    e.e_mesh_rms = to_mesh.rms;
+    e.e_mesh_max = to_mesh.max;
+    e.e_mesh_sym = std::max(e.e_mesh_rms, e.rms_original_to_decoded);
+    e.e_mesh_rms_units = e.e_mesh_rms / unit;
+    e.e_mesh_max_units = e.e_mesh_max / unit;
+    e.e_mesh_sym_units = e.e_mesh_sym / unit;
+    e.e_mesh_rms_psnr = Psnr(e.bbox_diagonal, e.e_mesh_rms);
+    e.e_mesh_sym_psnr = Psnr(e.bbox_diagonal, e.e_mesh_sym);
   }
 
   if (options.compute_mpeg) {

@@ -6,6 +6,7 @@
 #include <cstddef>
 
 #include "hfcore/geometry/mls.h"
+#include "hfcore/mesh_distance.h"
 #include "hfcore/status.h"
 #include "hfcore/types.h"
 
@@ -35,6 +36,13 @@ struct MetricsOptions {
   const PointList *original_normals = nullptr;
   const PointList *decoded_normals = nullptr;
   int normal_neighbours = 12;
+  // The original as a triangle mesh (when it has faces): enables the exact mesh error e_mesh
+  // (docs/metrics.md). Its vertices need not be the original points. A mesh without faces, or
+  // with degenerate faces only, leaves has_mesh false. `original_mesh_distance` is the same
+  // mesh already built for queries (reused across calls, e.g. by a benchmark); it takes
+  // precedence over `original_mesh`.
+  const TriangleMesh *original_mesh = nullptr;
+  const TriangleMeshDistance *original_mesh_distance = nullptr;
 };
 
 struct GeometryErrors {
@@ -60,11 +68,23 @@ struct GeometryErrors {
   double d2_rms = 0, d2_psnr = 0;
   double hausdorff = 0;  // symmetric point-to-point Hausdorff distance
   double hausdorff_decoded_to_original = 0, hausdorff_original_to_decoded = 0;
+  // Exact mesh error, only where the original is a mesh with usable faces (has_mesh):
+  // e_mesh_rms / e_mesh_max = RMS / max over the decoded points of their exact distance to the
+  // original triangles; e_mesh_sym = max(e_mesh_rms, rms_original_to_decoded), the reverse term
+  // being the MLS one above (original samples to the decoded points' MLS surface; computed
+  // for this even when compute_mls is false). *_units in 1e-4 d_B, PSNR = 20 log10(d_B / e).
+  bool has_mesh = false;
+  size_t mesh_faces = 0;          // faces used
+  size_t mesh_faces_skipped = 0;  // degenerate faces (repeated index, zero area)
+  double e_mesh_rms = 0, e_mesh_max = 0, e_mesh_sym = 0;
+  double e_mesh_rms_units = 0, e_mesh_max_units = 0, e_mesh_sym_units = 0;
+  double e_mesh_rms_psnr = 0, e_mesh_sym_psnr = 0;
 };
 
 // A PSNR of identical inputs (error 0) is reported as +infinity.
 // Errors: InvalidArgument for an empty set, a non-finite coordinate, an original whose points
-// all coincide (d_B = 0), or normals whose count does not match their point set.
+// all coincide (d_B = 0), normals whose count does not match their point set, or an original
+// mesh with a non-finite vertex or an out-of-range face index.
 StatusOr<GeometryErrors> ComputeGeometryErrors(const PointList &original, const PointList &decoded,
                                                const MetricsOptions &options = MetricsOptions());
 

@@ -1,0 +1,100 @@
+// Exact distance from points to a triangle mesh: a bounding-volume hierarchy over the
+// triangles and Ericson's region-based closest point on a triangle ("Real-Time Collision
+// Detection", 5.1.5), all in double precision. Used by the metrics (e_mesh, docs/metrics.md)
+// and available to the encoder.
+#ifndef HFCORE_MESH_DISTANCE_H_
+#define HFCORE_MESH_DISTANCE_H_
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "hfcore/status.h"
+#include "hfcore/types.h"
+
+namespace hf {
+
+using MeshFace = std::array<uint32_t, 3>;  // vertex indices of one triangle
+
+// A triangle mesh: vertex positions and triangles as index triples into them.
+struct TriangleMesh {
+  PointList vertices;
+  std::vector<MeshFace> faces;
+};
+
+// The closest point of a mesh to a query.
+struct MeshClosestPoint {
+  double sq_distance = 0;  // squared distance; +infinity for a mesh without faces
+  Vec3 point = Vec3::Zero();
+  uint32_t face = 0;  // index into the faces given to Build
+};
+
+// Static, self-contained (copies what it needs: the input may be freed) and immutable after
+// Build; queries are const and thread-safe.
+class TriangleMeshDistance {
+ public:
+  // Errors (InvalidArgument): a non-finite vertex coordinate, or a face with a vertex index
+  // >= vertices.size() (the message names the first one). Degenerate faces — a repeated
+  // index, or zero area (collinear vertices, |cross| <= 1e-14 * longest edge²) — are legal
+  // and skipped: they add no surface that their edges' other faces do not already have.
+  // A mesh without (usable) faces builds; every distance to it is +infinity (empty() is true).
+  static StatusOr<TriangleMeshDistance> Build(const PointList &vertices,
+                                              const std::vector<MeshFace> &faces);
+  static StatusOr<TriangleMeshDistance> Build(const TriangleMesh &mesh);
+
+  TriangleMeshDistance() = default;
+
+  bool empty() const { return triangles_.empty(); }
+  size_t faces_used() const { return triangles_.size(); }
+  size_t faces_skipped() const { return faces_skipped_; }  // degenerate faces
+
+  // The closest point on the mesh to q: exact up to rounding (~1e-16 relative). Ties go to
+  // one of the closest faces, always the same one. A non-finite q gives sq_distance NaN.
+  MeshClosestPoint ClosestPoint(const Vec3 &q) const;
+  double SquaredDistance(const Vec3 &q) const { return ClosestPoint(q).sq_distance; }
+  double Distance(const Vec3 &q) const;
+
+ private:
+  // One usable triangle, with what the closest-point test needs precomputed.
+  struct Triangle {
+    Vec3 a, ab, ac;  // vertex a and the edges b - a, c - a
+    Vec3 unit_normal;
+    double ab_ab, ab_ac, ac_ac;
+    uint32_t face;  // index into the input faces
+  };
+  struct Node {
+    Vec3 lo, hi;       // bounding box of the node's triangles
+    uint32_t first;    // leaf: first triangle; inner: index of the right child (left = this + 1)
+    uint32_t count;    // leaf: number of triangles; inner: 0
+  };
+
+  static double SquaredDistanceToTriangle(const Triangle &t, const Vec3 &p, Vec3 *closest);
+  uint32_t BuildNode(std::vector<uint32_t> &order, const std::vector<Vec3> &centroids,
+                     const std::vector<Vec3> &lo, const std::vector<Vec3> &hi, uint32_t begin,
+                     uint32_t end);
+
+  std::vector<Triangle> triangles_;  // in leaf order
+  std::vector<Node> nodes_;          // depth first; nodes_[0] is the root
+  size_t faces_skipped_ = 0;
+};
+
+// Distance of a point set to a mesh: root of the mean of squared distances, and the maximum.
+struct PointsToMeshDistance {
+  size_t samples = 0;  // points measured
+  double rms = 0;
+  double max = 0;
+};
+
+// Measures every point (or, with max_samples > 0, every k-th, k the smallest stride leaving at
+// most max_samples: an estimate for searches over many candidates) on up to `threads` threads
+// (<= 0: all cores). Squared distances are summed in index order, so the result is the same
+// for any thread count. `distances` (optional) receives the distance of every measured point,
+// in order. An empty point set gives zeros; an empty mesh gives +infinity.
+PointsToMeshDistance MeasurePointsToMesh(const TriangleMeshDistance &mesh, const PointList &points,
+                                         int threads, std::vector<double> *distances = nullptr,
+                                         size_t max_samples = 0);
+
+}  // namespace hf
+
+#endif  // HFCORE_MESH_DISTANCE_H_
