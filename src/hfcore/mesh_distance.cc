@@ -18,17 +18,6 @@ bool IsFinite(const Vec3 &p) {
   return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
 }
 
-// Squared distance from p to the box [lo, hi] (0 inside).
-double SquaredDistanceToBox(const Vec3 &p, const Vec3 &lo, const Vec3 &hi) {
-  double sum = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    const double below = lo[k] - p[k], above = p[k] - hi[k];
-    const double d = below > 0.0 ? below : (above > 0.0 ? above : 0.0);
-    sum += d * d;
-  }
-  return sum;
-}
-
 }  // namespace
 
 // Ericson, "Real-Time Collision Detection" 5.1.5: find the Voronoi region of p (vertex, edge
@@ -86,9 +75,11 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vert
   if (faces.size() >= std::numeric_limits<uint32_t>::max()) {
     return InvalidArgument("mesh has too many faces (" + std::to_string(faces.size()) + ")");
   }
+  // Which faces are usable, and their centroids (the triangles themselves are made once the
+  // hierarchy has fixed their order).
   TriangleMeshDistance mesh;
-  std::vector<Triangle> triangles;
-  triangles.reserve(faces.size());
+  std::vector<BuildItem> items;
+  items.reserve(faces.size());
   for (size_t f = 0; f < faces.size(); ++f) {
     const MeshFace &face = faces[f];
     for (int c = 0; c < 3; ++c) {
@@ -102,93 +93,120 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vert
       ++mesh.faces_skipped_;
       continue;
     }
+    const Vec3 &a = vertices[face[0]], &b = vertices[face[1]], &c = vertices[face[2]];
+    const Vec3 ab = b - a, ac = c - a;
+    const double longest_sq =
+        std::max({ab.squaredNorm(), ac.squaredNorm(), (c - b).squaredNorm()});
+    if (!(ab.cross(ac).norm() > 1e-14 * longest_sq)) {  // zero area (also coincident vertices)
+      ++mesh.faces_skipped_;
+      continue;
+    }
+    items.push_back({Vec3((a + b + c) / 3.0), static_cast<uint32_t>(f)});
+  }
+  if (items.empty()) return mesh;
+
+  // Hierarchy: split at the median centroid along the longest axis of the centroids' box,
+  // boxes bottom-up. Deterministic (nth_element on a total order: coordinate, then index).
+  const uint32_t n = static_cast<uint32_t>(items.size());
+  mesh.nodes_.reserve(2 * (n / kLeafSize + 1));
+  mesh.BuildNode(items, vertices, faces, 0, n);
+  mesh.triangles_.reserve(n);
+  for (const BuildItem &item : items) {
+    const MeshFace &face = faces[item.face];
     Triangle t;
     t.a = vertices[face[0]];
     t.ab = vertices[face[1]] - t.a;
     t.ac = vertices[face[2]] - t.a;
-    const Vec3 normal = t.ab.cross(t.ac);
-    const double longest_sq =
-        std::max({t.ab.squaredNorm(), t.ac.squaredNorm(), (t.ac - t.ab).squaredNorm()});
-    const double area2 = normal.norm();
-    if (!(area2 > 1e-14 * longest_sq)) {  // zero area (also coincident vertices)
-      ++mesh.faces_skipped_;
-      continue;
-    }
-    t.unit_normal = normal / area2;
+    t.unit_normal = t.ab.cross(t.ac).normalized();
     t.ab_ab = t.ab.squaredNorm();
     t.ab_ac = t.ab.dot(t.ac);
     t.ac_ac = t.ac.squaredNorm();
-    t.face = static_cast<uint32_t>(f);
-    triangles.push_back(t);
+    t.face = item.face;
+    mesh.triangles_.push_back(t);
   }
-  if (triangles.empty()) return mesh;
-
-  // Hierarchy: boxes of the triangles, split at the median centroid along the longest axis of
-  // the centroids' box. Deterministic (nth_element on a total order: coordinate, then index).
-  const uint32_t n = static_cast<uint32_t>(triangles.size());
-  std::vector<Vec3> centroids(n), lo(n), hi(n);
-  for (uint32_t i = 0; i < n; ++i) {
-    const Triangle &t = triangles[i];
-    const Vec3 b = t.a + t.ab, c = t.a + t.ac;
-    lo[i] = t.a.cwiseMin(b).cwiseMin(c);
-    hi[i] = t.a.cwiseMax(b).cwiseMax(c);
-    centroids[i] = (t.a + b + c) / 3.0;
-  }
-  std::vector<uint32_t> order(n);
-  for (uint32_t i = 0; i < n; ++i) order[i] = i;
-  mesh.nodes_.reserve(2 * (n / kLeafSize + 1));
-  mesh.BuildNode(order, centroids, lo, hi, 0, n);
-  mesh.triangles_.resize(n);
-  for (uint32_t i = 0; i < n; ++i) mesh.triangles_[i] = triangles[order[i]];
   return mesh;
 }
 
-uint32_t TriangleMeshDistance::BuildNode(std::vector<uint32_t> &order,
-                                         const std::vector<Vec3> &centroids,
-                                         const std::vector<Vec3> &lo, const std::vector<Vec3> &hi,
-                                         uint32_t begin, uint32_t end) {
+namespace {
+
+float RoundDown(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+float RoundUp(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+}  // namespace
+
+uint32_t TriangleMeshDistance::BuildNode(std::vector<BuildItem> &items, const PointList &vertices,
+                                         const std::vector<MeshFace> &faces, uint32_t begin,
+                                         uint32_t end) {
   const uint32_t index = static_cast<uint32_t>(nodes_.size());
   nodes_.emplace_back();
-  Vec3 box_lo = lo[order[begin]], box_hi = hi[order[begin]];
-  Vec3 c_lo = centroids[order[begin]], c_hi = c_lo;
-  for (uint32_t i = begin + 1; i < end; ++i) {
-    box_lo = box_lo.cwiseMin(lo[order[i]]);
-    box_hi = box_hi.cwiseMax(hi[order[i]]);
-    c_lo = c_lo.cwiseMin(centroids[order[i]]);
-    c_hi = c_hi.cwiseMax(centroids[order[i]]);
-  }
-  nodes_[index].lo = box_lo;
-  nodes_[index].hi = box_hi;
   if (end - begin <= kLeafSize) {
-    nodes_[index].first = begin;
-    nodes_[index].count = end - begin;
+    Vec3 lo = vertices[faces[items[begin].face][0]], hi = lo;
+    for (uint32_t i = begin; i < end; ++i) {
+      for (uint32_t v : faces[items[i].face]) {
+        lo = lo.cwiseMin(vertices[v]);
+        hi = hi.cwiseMax(vertices[v]);
+      }
+    }
+    Node &node = nodes_[index];
+    for (int k = 0; k < 3; ++k) {
+      node.lo[k] = RoundDown(lo[k]);
+      node.hi[k] = RoundUp(hi[k]);
+    }
+    node.first = begin;
+    node.count = end - begin;
     return index;
+  }
+  Vec3 c_lo = items[begin].centroid, c_hi = c_lo;
+  for (uint32_t i = begin + 1; i < end; ++i) {
+    c_lo = c_lo.cwiseMin(items[i].centroid);
+    c_hi = c_hi.cwiseMax(items[i].centroid);
   }
   int axis = 0;
   const Vec3 extent = c_hi - c_lo;
   if (extent[1] > extent[axis]) axis = 1;
   if (extent[2] > extent[axis]) axis = 2;
   const uint32_t mid = begin + (end - begin) / 2;
-  std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
-                   [&](uint32_t x, uint32_t y) {
-                     const double cx = centroids[x][axis], cy = centroids[y][axis];
-                     return cx < cy || (cx == cy && x < y);
+  std::nth_element(items.begin() + begin, items.begin() + mid, items.begin() + end,
+                   [axis](const BuildItem &x, const BuildItem &y) {
+                     const double cx = x.centroid[axis], cy = y.centroid[axis];
+                     return cx < cy || (cx == cy && x.face < y.face);
                    });
-  BuildNode(order, centroids, lo, hi, begin, mid);  // left child = index + 1
-  const uint32_t right = BuildNode(order, centroids, lo, hi, mid, end);
-  nodes_[index].first = right;
-  nodes_[index].count = 0;
+  const uint32_t left = BuildNode(items, vertices, faces, begin, mid);  // = index + 1
+  const uint32_t right = BuildNode(items, vertices, faces, mid, end);
+  Node &node = nodes_[index];
+  for (int k = 0; k < 3; ++k) {
+    node.lo[k] = std::min(nodes_[left].lo[k], nodes_[right].lo[k]);
+    node.hi[k] = std::max(nodes_[left].hi[k], nodes_[right].hi[k]);
+  }
+  node.first = right;
+  node.count = 0;
   return index;
 }
 
-MeshClosestPoint TriangleMeshDistance::ClosestPoint(const Vec3 &q) const {
-  MeshClosestPoint result;
-  if (!IsFinite(q)) {
-    result.sq_distance = std::numeric_limits<double>::quiet_NaN();
-    return result;
+namespace {
+
+// Squared distance from p to a float box (0 inside).
+double SquaredDistanceToBox(const Vec3 &p, const float *lo, const float *hi) {
+  double sum = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double below = lo[k] - p[k], above = p[k] - hi[k];
+    const double d = below > 0.0 ? below : (above > 0.0 ? above : 0.0);
+    sum += d * d;
   }
-  result.sq_distance = kInfinity;
-  if (nodes_.empty()) return result;
+  return sum;
+}
+
+}  // namespace
+
+double TriangleMeshDistance::Search(const Vec3 &q, double sq_bound, uint32_t *triangle) const {
   // Depth-first, nearer child first; a node is skipped when its box is no closer than the best
   // triangle so far. The stack holds (node, squared box distance); its depth is bounded by
   // the tree depth (one entry per level), far below 128 for 2^32 triangles.
@@ -198,9 +216,9 @@ MeshClosestPoint TriangleMeshDistance::ClosestPoint(const Vec3 &q) const {
   };
   Entry stack[128];
   int top = 0;
-  stack[top++] = {0, SquaredDistanceToBox(q, nodes_[0].lo, nodes_[0].hi)};
-  double best = kInfinity;
-  uint32_t best_triangle = 0;
+  double best = sq_bound;
+  const double root = SquaredDistanceToBox(q, nodes_[0].lo, nodes_[0].hi);
+  if (root < best) stack[top++] = {0, root};
   while (top > 0) {
     const Entry entry = stack[--top];
     if (entry.sq_box >= best) continue;
@@ -210,7 +228,7 @@ MeshClosestPoint TriangleMeshDistance::ClosestPoint(const Vec3 &q) const {
         const double d = SquaredDistanceToTriangle(triangles_[i], q, nullptr);
         if (d < best) {
           best = d;
-          best_triangle = i;
+          *triangle = i;
         }
       }
       continue;
@@ -227,7 +245,28 @@ MeshClosestPoint TriangleMeshDistance::ClosestPoint(const Vec3 &q) const {
       if (d_right < best) stack[top++] = {right, d_right};
     }
   }
-  const Triangle &t = triangles_[best_triangle];
+  return best;
+}
+
+MeshClosestPoint TriangleMeshDistance::ClosestPoint(const Vec3 &q) const {
+  uint32_t hint = kNoHint;
+  return ClosestPointNear(q, &hint);
+}
+
+MeshClosestPoint TriangleMeshDistance::ClosestPointNear(const Vec3 &q, uint32_t *hint) const {
+  MeshClosestPoint result;
+  if (!IsFinite(q)) {
+    result.sq_distance = std::numeric_limits<double>::quiet_NaN();
+    return result;
+  }
+  result.sq_distance = kInfinity;
+  if (triangles_.empty()) return result;
+  uint32_t best = *hint < triangles_.size() ? *hint : kNoHint;
+  const double bound =
+      best == kNoHint ? kInfinity : SquaredDistanceToTriangle(triangles_[best], q, nullptr);
+  Search(q, bound, &best);
+  *hint = best;
+  const Triangle &t = triangles_[best];
   result.sq_distance = SquaredDistanceToTriangle(t, q, &result.point);
   result.face = t.face;
   return result;
@@ -248,7 +287,11 @@ PointsToMeshDistance MeasurePointsToMesh(const TriangleMeshDistance &mesh, const
   const size_t samples = (points.size() + stride - 1) / stride;
   std::vector<double> sq(samples);
   ParallelForRange(samples, threads, kGrain, [&](size_t begin, size_t end) {
-    for (size_t s = begin; s < end; ++s) sq[s] = mesh.SquaredDistance(points[s * stride]);
+    // Neighbouring points are usually near each other: each query seeds the next.
+    uint32_t hint = TriangleMeshDistance::kNoHint;
+    for (size_t s = begin; s < end; ++s) {
+      sq[s] = mesh.ClosestPointNear(points[s * stride], &hint).sq_distance;
+    }
   });
   // Summed in index order: the result does not depend on the thread count.
   double sum = 0.0, max_sq = 0.0;

@@ -55,6 +55,13 @@ class TriangleMeshDistance {
   double SquaredDistance(const Vec3 &q) const { return ClosestPoint(q).sq_distance; }
   double Distance(const Vec3 &q) const;
 
+  // As ClosestPoint, faster for a run of queries near each other: *hint is an opaque value,
+  // kNoHint for the first query, then whatever the previous call left there (the triangle it
+  // found, which seeds the search bound). The distance does not depend on the hint; among
+  // equidistant faces the one reported may.
+  static constexpr uint32_t kNoHint = 0xffffffffu;
+  MeshClosestPoint ClosestPointNear(const Vec3 &q, uint32_t *hint) const;
+
  private:
   // One usable triangle, with what the closest-point test needs precomputed.
   struct Triangle {
@@ -63,16 +70,23 @@ class TriangleMeshDistance {
     double ab_ab, ab_ac, ac_ac;
     uint32_t face;  // index into the input faces
   };
+  // Boxes in float, rounded outwards: half the memory traffic, and still a lower bound.
   struct Node {
-    Vec3 lo, hi;       // bounding box of the node's triangles
-    uint32_t first;    // leaf: first triangle; inner: index of the right child (left = this + 1)
-    uint32_t count;    // leaf: number of triangles; inner: 0
+    float lo[3], hi[3];  // bounding box of the node's triangles
+    uint32_t first;      // leaf: first triangle; inner: index of the right child (left = this + 1)
+    uint32_t count;      // leaf: number of triangles; inner: 0
+  };
+  struct BuildItem {
+    Vec3 centroid;
+    uint32_t face;
   };
 
   static double SquaredDistanceToTriangle(const Triangle &t, const Vec3 &p, Vec3 *closest);
-  uint32_t BuildNode(std::vector<uint32_t> &order, const std::vector<Vec3> &centroids,
-                     const std::vector<Vec3> &lo, const std::vector<Vec3> &hi, uint32_t begin,
-                     uint32_t end);
+  uint32_t BuildNode(std::vector<BuildItem> &items, const PointList &vertices,
+                     const std::vector<MeshFace> &faces, uint32_t begin, uint32_t end);
+  // Closest triangle (index into triangles_) within sq_bound (exclusive), or none: returns
+  // sq_bound and leaves *triangle unchanged.
+  double Search(const Vec3 &q, double sq_bound, uint32_t *triangle) const;
 
   std::vector<Triangle> triangles_;  // in leaf order
   std::vector<Node> nodes_;          // depth first; nodes_[0] is the root
