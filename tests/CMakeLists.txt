@@ -46,10 +46,10 @@ hfdraco_add_test(test_metrics test_metrics.cc LIBS hfdraco)
 if(TARGET hfdraco_metrics)
   add_dependencies(test_metrics hfdraco_metrics)
 endif()
-# Exact point-to-mesh distance and the e_mesh figures (also runs hfdraco_metrics).
+# Exact point-to-mesh distance and the e_mesh figures (also runs hfdraco_metrics and _bench).
 hfdraco_add_test(test_mesh_distance test_mesh_distance.cc)
-if(TARGET hfdraco_metrics)
-  add_dependencies(test_mesh_distance hfdraco_metrics)
+if(TARGET hfdraco_metrics AND TARGET hfdraco_bench AND TARGET hfdraco_encoder)
+  add_dependencies(test_mesh_distance hfdraco_metrics hfdraco_bench hfdraco_encoder)
 endif()
 
 # Height-field geometry pipeline: miniball, rectangle, orientation, partition, parameterization,
@@ -100,3 +100,11 @@ if(TARGET hfdraco_encoder AND TARGET hfdraco_gltf AND TARGET hfdraco_make_surfac
 endif()
 hfdraco_add_test(test_hardening_regressions test_hardening_regressions.cc
                  LIBS hfdraco_fuzz_harness)
+
+# C API and Python module (issue 15): the C API from plain C and its installed package; the
+# module's pytest files under Debian's python3.
+add_subdirectory(capi)
+add_subdirectory(python)
+
+# Browser side (WebAssembly decoder in Node, viewer in headless Chromium): web/web_tests.cmake.
+include(${PROJECT_SOURCE_DIR}/web/web_tests.cmake)

@@ -494,4 +494,51 @@ TEST(MeshMetricsTool, ReportsMeshErrorForMeshInput) {
   EXPECT_NE(no_faces_report.output.find("no faces"), std::string::npos) << no_faces_report.output;
 }
 
+// hfdraco_bench's e_mesh_sym column equals what hfdraco_metrics reports for the same encoding,
+// and is left out for an input without faces.
+TEST(MeshMetricsTool, BenchHasMeshColumn) {
+  const std::string bench = hftest::ToolPath("hfdraco_bench");
+  const std::string encoder = hftest::ToolPath("hfdraco_encoder");
+  const std::string metrics = hftest::ToolPath("hfdraco_metrics");
+  if (!hftest::FileExists(bench) || !hftest::FileExists(encoder) || !hftest::FileExists(metrics))
+    GTEST_SKIP() << "hfdraco_bench, hfdraco_encoder or hfdraco_metrics not built";
+  const std::string dir = hftest::TempDir("mesh_bench_tool");
+  const TriangleMesh grid = GridMesh(40, 0.01, 3);
+  TriangleMesh points_only;
+  points_only.vertices = grid.vertices;
+  hftest::WriteFileBytes(dir + "/mesh.ply", AsciiPly(grid));
+  hftest::WriteFileBytes(dir + "/points.ply", AsciiPly(points_only));
+  const std::string flags = " -codecs kd_tree -qp 8:8 -runs 1 -no_memory -threads 2";
+
+  const hftest::CommandResult run =
+      hftest::RunCommand(bench + " -i " + dir + "/mesh.ply" + flags + " -csv " + dir + "/m.csv");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("e_mesh_sym"), std::string::npos) << run.output;
+  const std::string csv = hftest::ReadFileBytes(dir + "/m.csv");
+  const std::string header = "codec,params,bytes,bpp,e_rms_1e-4dB,psnr_db,e_mesh_sym_1e-4dB,";
+  ASSERT_EQ(csv.compare(0, header.size(), header), 0) << csv;
+  // Row: kd_tree,qp=8 cl=7,<bytes>,<bpp>,<e_rms>,<psnr>,<e_mesh_sym>,...
+  const size_t row = csv.find("\nkd_tree,");
+  ASSERT_NE(row, std::string::npos) << csv;
+  size_t at = row + 1;
+  for (int field = 0; field < 6; ++field) at = csv.find(',', at) + 1;
+  const double bench_sym = std::stod(csv.substr(at));
+  EXPECT_GT(bench_sym, 1.0);  // 8-bit quantization of a rough grid: several units
+
+  const hftest::CommandResult encoded = hftest::RunCommand(
+      encoder + " -i " + dir + "/mesh.ply -point_cloud -method kd_tree -qp 8 -cl 7 -o " + dir +
+      "/kd.drc");
+  ASSERT_EQ(encoded.exit_code, 0) << encoded.output;
+  const hftest::CommandResult measured =
+      hftest::RunCommand(metrics + " -json " + dir + "/mesh.ply " + dir + "/kd.drc");
+  ASSERT_EQ(measured.exit_code, 0) << measured.output;
+  EXPECT_NEAR(bench_sym, JsonValue(measured.output, "e_mesh_sym_units"), 1e-5);
+
+  const hftest::CommandResult no_faces =
+      hftest::RunCommand(bench + " -i " + dir + "/points.ply" + flags + " -csv " + dir + "/p.csv");
+  ASSERT_EQ(no_faces.exit_code, 0) << no_faces.output;
+  EXPECT_NE(no_faces.output.find("no e_mesh_sym column"), std::string::npos) << no_faces.output;
+  EXPECT_EQ(hftest::ReadFileBytes(dir + "/p.csv").find("e_mesh"), std::string::npos);
+}
+
 }  // namespace

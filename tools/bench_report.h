@@ -15,6 +15,9 @@ struct BenchRow {
   double bpp = 0;      // 8 * bytes / input points
   double e_units = 0;  // paper E_rms in 1e-4 d_B
   double psnr = 0;     // paper PSNR (dB)
+  // Exact mesh error e_mesh_sym in 1e-4 d_B (docs/metrics.md); only where the input has faces.
+  bool has_mesh = false;
+  double e_mesh_sym_units = 0;
   double d1_psnr = 0, d2_psnr = 0;
   size_t points_in = 0, points_out = 0;
   double encode_ms = 0, decode_ms = 0;  // medians
@@ -23,10 +26,12 @@ struct BenchRow {
   std::vector<std::pair<std::string, std::string>> extra;
 };
 
-// One line per row, aligned; `header` prints the column names first.
-std::string FormatTableHeader();
-std::string FormatTableRow(const BenchRow &row);
+// One line per row, aligned; `header` prints the column names first. With `with_mesh` the
+// table has an e_mesh_sym column after PSNR ("-" in rows without it).
+std::string FormatTableHeader(bool with_mesh = false);
+std::string FormatTableRow(const BenchRow &row, bool with_mesh = false);
 
+// The CSV has an e_mesh_sym_1e-4dB column after psnr_db when any row has the mesh error.
 bool WriteCsv(const std::string &path, const std::vector<BenchRow> &rows);
 
 // bpp against PSNR, one polyline per codec, with axes, ticks and a legend.

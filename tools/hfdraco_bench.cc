@@ -52,8 +52,9 @@ void Usage() {
       "Usage: hfdraco_bench -i MODEL [options]\n"
       "Runs codec configurations on MODEL (PLY/OBJ/DRC, read as a point cloud) in one process\n"
       "and prints one row per configuration: size, bits per input point, paper E_rms (units of\n"
-      "1e-4 x bbox diagonal) and its PSNR, MPEG D1/D2 PSNR, point counts, median encode/decode\n"
-      "times and peak memory.\n\n"
+      "1e-4 x bbox diagonal) and its PSNR, the exact mesh error e_mesh_sym (same units; only\n"
+      "when MODEL has faces), MPEG D1/D2 PSNR, point counts, median encode/decode times and\n"
+      "peak memory.\n\n"
       "  -i FILE        input model (required)\n"
       "  -runs N        timed repetitions per configuration, median reported (default 3)\n"
       "  -qp A:B        kd-tree position quantization sweep (default 8:16)\n"
@@ -294,14 +295,48 @@ int main(int argc, char **argv) {
   std::printf("hfdraco_bench: %s, %zu points, bbox diagonal %.6g, %d run(s) per configuration\n\n",
               options.input.c_str(), original.size(), hf::ComputeBoundingBox(original).diagonal(),
               options.runs);
-  std::printf("%s", hfbench::FormatTableHeader().c_str());
+  // Peak memory first: a child process inherits the parent's resident pages, so measure before
+  // the mesh hierarchy below is built (it would count in every configuration).
+  const std::vector<CodecConfig> configs = BuildConfigs(options);
+  std::vector<double> peak_mib(configs.size(), -1.0);
+  if (options.measure_memory) {
+    for (size_t c = 0; c < configs.size(); ++c) peak_mib[c] = MeasurePeakMib(configs[c], *pc);
+  }
+
+  // The exact mesh error needs the input's faces: read it once more, as a mesh.
+  hf::TriangleMeshDistance mesh_distance;
+  {
+    auto mesh_read = hfdraco::ReadGeometryFile(options.input);
+    auto mesh = mesh_read.ok() ? hfdraco::ExtractTriangleMesh(*mesh_read.value())
+                               : draco::StatusOr<hf::TriangleMesh>(mesh_read.status());
+    if (mesh.ok() && !mesh.value().faces.empty()) {
+      auto built = hf::TriangleMeshDistance::Build(mesh.value());
+      if (!built.ok()) {
+        std::fprintf(stderr, "Error: %s: %s\n", options.input.c_str(),
+                     built.status().message().c_str());
+        return 1;
+      }
+      mesh_distance = std::move(built).value();
+    }
+  }
+  const bool with_mesh = !mesh_distance.empty();
+  if (with_mesh) {
+    std::printf("e_mesh_sym: exact error against the input's %zu triangles (%zu degenerate "
+                "skipped), docs/metrics.md\n\n",
+                mesh_distance.faces_used(), mesh_distance.faces_skipped());
+  } else {
+    std::printf("no e_mesh_sym column: the input has no (usable) faces\n\n");
+  }
+  std::printf("%s", hfbench::FormatTableHeader(with_mesh).c_str());
   std::fflush(stdout);
 
   hf::MetricsOptions metrics_options;
   metrics_options.threads = options.threads;
+  if (with_mesh) metrics_options.original_mesh_distance = &mesh_distance;
   std::vector<hfbench::BenchRow> rows;
   int failures = 0;
-  for (const CodecConfig &config : BuildConfigs(options)) {
+  for (size_t c = 0; c < configs.size(); ++c) {
+    const CodecConfig &config = configs[c];
     hfbench::BenchRow row;
     row.codec = config.codec;
     row.params = config.params;
@@ -354,13 +389,15 @@ int main(int argc, char **argv) {
     row.bpp = 8.0 * static_cast<double>(row.bytes) / static_cast<double>(original.size());
     row.e_units = errors.value().e_units;
     row.psnr = errors.value().psnr;
+    row.has_mesh = errors.value().has_mesh;
+    row.e_mesh_sym_units = errors.value().e_mesh_sym_units;
     row.d1_psnr = errors.value().d1_psnr;
     row.d2_psnr = errors.value().d2_psnr;
     row.points_out = decoded->num_points();
     row.encode_ms = Median(enc_ms);
     row.decode_ms = Median(dec_ms);
-    if (options.measure_memory) row.peak_mib = MeasurePeakMib(config, *pc);
-    std::printf("%s\n", hfbench::FormatTableRow(row).c_str());
+    row.peak_mib = peak_mib[c];
+    std::printf("%s\n", hfbench::FormatTableRow(row, with_mesh).c_str());
     std::fflush(stdout);
     rows.push_back(row);
   }
