@@ -9,6 +9,12 @@ shift || true
 # Packages: third_party/debian-packages.txt (+ any given in HFDRACO_EXTRA_PACKAGES).
 # shellcheck disable=SC2086
 "$root/scripts/install_packages.sh" ${HFDRACO_EXTRA_PACKAGES:-}
+# The web build's packages (third_party/web-packages.txt: emscripten, node-acorn, chromium), for
+# scripts/web.sh and its tests; HFDRACO_NO_WEB=1 leaves them out.
+if [ "${HFDRACO_NO_WEB:-0}" != 1 ]; then
+  mapfile -t web_packages < <(grep -v '^\s*#' "$root/third_party/web-packages.txt" | grep -v '^\s*$')
+  "$root/scripts/install_packages.sh" "${web_packages[@]}"
+fi
 
 # Khronos glTF-Validator for the glTF tests: npm package, pinned, into <build>/node (where
 # tests/test_gltf_tool.cc looks). Without npm or network the validator checks are skipped.
