@@ -329,6 +329,31 @@ TEST(MeshDistance, MeasureIsDeterministicAcrossThreadCounts) {
   EXPECT_TRUE(std::isinf(hf::MeasurePointsToMesh(TriangleMeshDistance(), points, 2).rms));
 }
 
+TEST(MeshDistance, HierarchyIsTheSameForAnyThreadCount) {
+  // 80,000 faces: large enough for the parallel build. On a grid many queries are equidistant
+  // from two faces (shared edges and vertices); the same tree reports the same one.
+  const TriangleMesh grid = GridMesh(200, 0.001, 9);
+  const TriangleMeshDistance one = BuildOrDie(grid);
+  hf::StatusOr<TriangleMeshDistance> three = TriangleMeshDistance::Build(grid, 3);
+  hf::StatusOr<TriangleMeshDistance> one_thread = TriangleMeshDistance::Build(grid, 1);
+  ASSERT_TRUE(three.ok());
+  ASSERT_TRUE(one_thread.ok());
+  std::mt19937 rng(13);
+  std::uniform_int_distribution<int> cell(0, 200);
+  std::uniform_real_distribution<double> u(-0.05, 1.05);
+  for (int i = 0; i < 5000; ++i) {
+    // Half on grid vertices and edges (ties), half anywhere.
+    const Vec3 q = i % 2 ? Vec3(cell(rng) / 200.0, (cell(rng) + 0.5 * (i % 4 == 1)) / 200.0, 0.01)
+                         : Vec3(u(rng), u(rng), 0.1 * u(rng));
+    const hf::MeshClosestPoint a = one.ClosestPoint(q), b = three.value().ClosestPoint(q),
+                               c = one_thread.value().ClosestPoint(q);
+    ASSERT_EQ(a.face, b.face) << q.transpose();
+    ASSERT_EQ(a.face, c.face) << q.transpose();
+    ASSERT_EQ(a.sq_distance, b.sq_distance);
+    ASSERT_EQ(a.point, b.point);
+  }
+}
+
 // --- Metrics ---
 
 // A sampled cube [0,1]^3 moved outwards along its normals by d: every decoded point is at d

@@ -11,6 +11,7 @@ namespace hf {
 namespace {
 
 constexpr uint32_t kLeafSize = 4;
+constexpr uint32_t kParallelBuildMin = 1 << 15;  // smaller subtrees are built on one thread
 constexpr size_t kGrain = 512;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
@@ -61,12 +62,13 @@ double TriangleMeshDistance::SquaredDistanceToTriangle(const Triangle &t, const 
   return height * height;
 }
 
-StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const TriangleMesh &mesh) {
-  return Build(mesh.vertices, mesh.faces);
+StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const TriangleMesh &mesh, int threads) {
+  return Build(mesh.vertices, mesh.faces, threads);
 }
 
 StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vertices,
-                                                           const std::vector<MeshFace> &faces) {
+                                                           const std::vector<MeshFace> &faces,
+                                                           int threads) {
   for (size_t i = 0; i < vertices.size(); ++i) {
     if (!IsFinite(vertices[i])) {
       return InvalidArgument("mesh vertex " + std::to_string(i) + " has a non-finite coordinate");
@@ -109,21 +111,27 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vert
   // boxes bottom-up. Deterministic (nth_element on a total order: coordinate, then index).
   const uint32_t n = static_cast<uint32_t>(items.size());
   mesh.nodes_.reserve(2 * (n / kLeafSize + 1));
-  mesh.BuildNode(items, vertices, faces, 0, n);
-  mesh.triangles_.reserve(n);
-  for (const BuildItem &item : items) {
-    const MeshFace &face = faces[item.face];
-    Triangle t;
-    t.a = vertices[face[0]];
-    t.ab = vertices[face[1]] - t.a;
-    t.ac = vertices[face[2]] - t.a;
-    t.unit_normal = t.ab.cross(t.ac).normalized();
-    t.ab_ab = t.ab.squaredNorm();
-    t.ab_ac = t.ab.dot(t.ac);
-    t.ac_ac = t.ac.squaredNorm();
-    t.face = item.face;
-    mesh.triangles_.push_back(t);
+  int parallel_depth = 0;
+  for (int workers = ResolveThreadCount(threads); workers > 1; workers = (workers + 1) / 2) {
+    ++parallel_depth;
   }
+  BuildNode(mesh.nodes_, items, vertices, faces, 0, n, parallel_depth);
+  mesh.triangles_.resize(n);
+  ParallelForRange(n, threads, 4096, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const BuildItem &item = items[i];
+      const MeshFace &face = faces[item.face];
+      Triangle &t = mesh.triangles_[i];
+      t.a = vertices[face[0]];
+      t.ab = vertices[face[1]] - t.a;
+      t.ac = vertices[face[2]] - t.a;
+      t.unit_normal = t.ab.cross(t.ac).normalized();
+      t.ab_ab = t.ab.squaredNorm();
+      t.ab_ac = t.ab.dot(t.ac);
+      t.ac_ac = t.ac.squaredNorm();
+      t.face = item.face;
+    }
+  });
   return mesh;
 }
 
@@ -142,11 +150,12 @@ float RoundUp(double x) {
 
 }  // namespace
 
-uint32_t TriangleMeshDistance::BuildNode(std::vector<BuildItem> &items, const PointList &vertices,
+uint32_t TriangleMeshDistance::BuildNode(std::vector<Node> &nodes, std::vector<BuildItem> &items,
+                                         const PointList &vertices,
                                          const std::vector<MeshFace> &faces, uint32_t begin,
-                                         uint32_t end) {
-  const uint32_t index = static_cast<uint32_t>(nodes_.size());
-  nodes_.emplace_back();
+                                         uint32_t end, int parallel_depth) {
+  const uint32_t index = static_cast<uint32_t>(nodes.size());
+  nodes.emplace_back();
   if (end - begin <= kLeafSize) {
     Vec3 lo = vertices[faces[items[begin].face][0]], hi = lo;
     for (uint32_t i = begin; i < end; ++i) {
@@ -155,7 +164,7 @@ uint32_t TriangleMeshDistance::BuildNode(std::vector<BuildItem> &items, const Po
         hi = hi.cwiseMax(vertices[v]);
       }
     }
-    Node &node = nodes_[index];
+    Node &node = nodes[index];
     for (int k = 0; k < 3; ++k) {
       node.lo[k] = RoundDown(lo[k]);
       node.hi[k] = RoundUp(hi[k]);
@@ -179,12 +188,33 @@ uint32_t TriangleMeshDistance::BuildNode(std::vector<BuildItem> &items, const Po
                      const double cx = x.centroid[axis], cy = y.centroid[axis];
                      return cx < cy || (cx == cy && x.face < y.face);
                    });
-  const uint32_t left = BuildNode(items, vertices, faces, begin, mid);  // = index + 1
-  const uint32_t right = BuildNode(items, vertices, faces, mid, end);
-  Node &node = nodes_[index];
+  uint32_t left, right;
+  if (parallel_depth > 0 && end - begin >= kParallelBuildMin) {
+    // The halves own disjoint item ranges; each is built into a list of its own (indices
+    // relative to it), then both are appended with their inner links shifted: the same
+    // nodes, in the same order, as the sequential build.
+    std::vector<Node> halves[2];
+    ParallelForRange(2, 2, 1, [&](size_t h, size_t) {
+      BuildNode(halves[h], items, vertices, faces, h == 0 ? begin : mid, h == 0 ? mid : end,
+                parallel_depth - 1);
+    });
+    left = index + 1;
+    right = left + static_cast<uint32_t>(halves[0].size());
+    for (int h = 0; h < 2; ++h) {
+      const uint32_t offset = h == 0 ? left : right;
+      for (Node node : halves[h]) {
+        if (node.count == 0) node.first += offset;
+        nodes.push_back(node);
+      }
+    }
+  } else {
+    left = BuildNode(nodes, items, vertices, faces, begin, mid, 0);  // = index + 1
+    right = BuildNode(nodes, items, vertices, faces, mid, end, 0);
+  }
+  Node &node = nodes[index];
   for (int k = 0; k < 3; ++k) {
-    node.lo[k] = std::min(nodes_[left].lo[k], nodes_[right].lo[k]);
-    node.hi[k] = std::max(nodes_[left].hi[k], nodes_[right].hi[k]);
+    node.lo[k] = std::min(nodes[left].lo[k], nodes[right].lo[k]);
+    node.hi[k] = std::max(nodes[left].hi[k], nodes[right].hi[k]);
   }
   node.first = right;
   node.count = 0;

@@ -39,9 +39,10 @@ class TriangleMeshDistance {
   // index, or zero area (collinear vertices, |cross| <= 1e-14 * longest edge²) — are legal
   // and skipped: they add no surface that their edges' other faces do not already have.
   // A mesh without (usable) faces builds; every distance to it is +infinity (empty() is true).
+  // Up to `threads` threads (<= 0: all cores) build the hierarchy; it is the same for any count.
   static StatusOr<TriangleMeshDistance> Build(const PointList &vertices,
-                                              const std::vector<MeshFace> &faces);
-  static StatusOr<TriangleMeshDistance> Build(const TriangleMesh &mesh);
+                                              const std::vector<MeshFace> &faces, int threads = 0);
+  static StatusOr<TriangleMeshDistance> Build(const TriangleMesh &mesh, int threads = 0);
 
   TriangleMeshDistance() = default;
 
@@ -82,8 +83,11 @@ class TriangleMeshDistance {
   };
 
   static double SquaredDistanceToTriangle(const Triangle &t, const Vec3 &p, Vec3 *closest);
-  uint32_t BuildNode(std::vector<BuildItem> &items, const PointList &vertices,
-                     const std::vector<MeshFace> &faces, uint32_t begin, uint32_t end);
+  // Appends the subtree of items [begin, end) to `nodes` depth first; returns its root index.
+  // Below `parallel_depth` levels the two halves are built concurrently and spliced.
+  static uint32_t BuildNode(std::vector<Node> &nodes, std::vector<BuildItem> &items,
+                            const PointList &vertices, const std::vector<MeshFace> &faces,
+                            uint32_t begin, uint32_t end, int parallel_depth);
   // Closest triangle (index into triangles_) within sq_bound (exclusive), or none: returns
   // sq_bound and leaves *triangle unchanged.
   double Search(const Vec3 &q, double sq_bound, uint32_t *triangle) const;

@@ -170,7 +170,8 @@ StatusOr<GeometryErrors> ComputeGeometryErrors(const PointList &original, const 
   std::unique_ptr<TriangleMeshDistance> built_mesh;
   const TriangleMeshDistance *mesh = options.original_mesh_distance;
   if (mesh == nullptr && options.original_mesh != nullptr) {
-    StatusOr<TriangleMeshDistance> built = TriangleMeshDistance::Build(*options.original_mesh);
+    StatusOr<TriangleMeshDistance> built =
+        TriangleMeshDistance::Build(*options.original_mesh, threads);
     if (!built.ok()) return InvalidArgument("original " + built.status().message());
     built_mesh.reset(new TriangleMeshDistance(std::move(built).value()));
     mesh = built_mesh.get();
