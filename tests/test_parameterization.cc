@@ -59,8 +59,14 @@ TEST(Parameterization, FrameOfATiltedSheet) {
   // Masked cells match the point count within 2 %.
   EXPECT_EQ(p.target_cells, pts.size());
   EXPECT_LE(std::abs(double(p.masked_cells) - double(pts.size())), 0.02 * pts.size());
-  const auto mask = hf::ComputeSupportMask(f, pts, cluster, p.support_radius);
+  // masked_cells counts the trimmed support (an open sheet: its border trimmed), a subset of
+  // the plain disc union.
+  const hf::SupportTrim trim = hf::MakeSupportTrim({}, p.density, nullptr);
+  const auto mask = hf::ComputeSupportMask(f, pts, cluster, p.support_radius, &trim);
   EXPECT_EQ(static_cast<size_t>(std::count(mask.begin(), mask.end(), 1)), p.masked_cells);
+  const auto untrimmed = hf::ComputeSupportMask(f, pts, cluster, p.support_radius);
+  for (size_t c = 0; c < mask.size(); ++c) EXPECT_LE(mask[c], untrimmed[c]);
+  EXPECT_LT(std::count(mask.begin(), mask.end(), 1), std::count(untrimmed.begin(), untrimmed.end(), 1));
 }
 
 TEST(Parameterization, SamplingScaleUpAndDownSamples) {
@@ -151,3 +157,85 @@ TEST(Parameterization, BadArgumentsAreErrors) {
 }
 
 }  // namespace
+
+namespace {
+
+// A unit square on a jittered grid of `spacing` with a round hole (centre (0.5, 0.5), radius
+// 0.15) and a wavy top border y = 0.9 + 0.04 sin(10 x).
+double WavyTop(double x) { return 0.9 + 0.04 * std::sin(10.0 * x); }
+bool InSquareWithHole(const Vec3 &p) {
+  return (p.head<2>() - hf::Vec2(0.5, 0.5)).norm() >= 0.15 && p.y() <= WavyTop(p.x());
+}
+
+}  // namespace
+
+TEST(Parameterization, TrimmedSupportStopsAtHolesAndBorders) {
+  const auto plane = hftest::SamplePlane(1.0, 0.01, 0.0);
+  PointList pts;
+  for (const Vec3 &p : plane.points)
+    if (InSquareWithHole(p)) pts.push_back(p);
+  const auto cluster = AllIndices(pts.size());
+  auto result = hf::ParameterizeCluster(pts, cluster, Vec3::UnitZ(), {}, 0.01);
+  ASSERT_TRUE(result.ok());
+  const hf::PatchParameterization &p = result.value();
+  const hf::PatchFrame &f = p.frame;
+  const hf::SupportTrim trim = hf::MakeSupportTrim({}, p.density, nullptr);
+  const auto mask = hf::ComputeSupportMask(f, pts, cluster, p.support_radius, &trim);
+  const auto untrimmed = hf::ComputeSupportMask(f, pts, cluster, p.support_radius);
+  const double half = 0.5 * p.density;
+  size_t beyond_untrimmed = 0;
+  for (int j = 0; j < f.height; ++j) {
+    for (int i = 0; i < f.width; ++i) {
+      const Vec3 c = f.CellCentre(i, j);
+      // How far the centre lies outside the sampled region (0 inside).
+      double outside = std::max({0.0, 0.15 - (c.head<2>() - hf::Vec2(0.5, 0.5)).norm(),
+                                 -c.x(), c.x() - 1.0, -c.y()});
+      if (c.y() > WavyTop(c.x())) {
+        double d = 1e9;
+        for (int k = 0; k <= 4000; ++k) {
+          const double x = k / 4000.0;
+          d = std::min(d, std::hypot(c.x() - x, c.y() - WavyTop(x)));
+        }
+        outside = std::max(outside, d);
+      }
+      const size_t cell = f.CellIndex(i, j);
+      if (outside > half) {
+        EXPECT_EQ(mask[cell], 0) << "cell " << i << "," << j << " is " << outside / p.density
+                                 << " spacings beyond the border";
+        beyond_untrimmed += untrimmed[cell];
+      }
+      // Inside, at least one spacing from any border: nothing trimmed.
+      if (outside == 0.0 && untrimmed[cell]) {
+        const double to_hole = (c.head<2>() - hf::Vec2(0.5, 0.5)).norm() - 0.15;
+        const double inner = std::min({to_hole, c.x(), 1.0 - c.x(), c.y(), WavyTop(c.x()) - c.y()});
+        if (inner > 2.0 * p.density) EXPECT_EQ(mask[cell], 1) << i << "," << j;
+      }
+    }
+  }
+  // The untrimmed support does reach past the border (so the test above means something).
+  EXPECT_GT(beyond_untrimmed, 50u);
+}
+
+TEST(Parameterization, TrimmedSupportStopsAtASeam) {
+  // Two clusters of one plane meeting at x = 0.5: each one's support ends there (up to the
+  // ownership margin and a cell), and together they leave no gap.
+  const auto plane = hftest::SamplePlane(1.0, 0.01, 0.0);
+  std::vector<uint32_t> left, right;
+  for (uint32_t i = 0; i < plane.points.size(); ++i)
+    (plane.points[i].x() < 0.5 ? left : right).push_back(i);
+  auto result = hf::ParameterizeCluster(plane.points, left, Vec3::UnitZ(), {}, 0.01, &right);
+  ASSERT_TRUE(result.ok());
+  const hf::PatchParameterization &p = result.value();
+  const hf::PatchFrame &f = p.frame;
+  const hf::SupportTrim trim = hf::MakeSupportTrim({}, p.density, &right);
+  const auto mask = hf::ComputeSupportMask(f, plane.points, left, p.support_radius, &trim);
+  double max_x = -1e9;
+  for (int j = 0; j < f.height; ++j)
+    for (int i = 0; i < f.width; ++i)
+      if (mask[f.CellIndex(i, j)]) max_x = std::max(max_x, f.CellCentre(i, j).x());
+  EXPECT_LT(max_x, 0.5 + 0.25 * p.density + f.cell_size);
+  EXPECT_GT(max_x, 0.5 - f.cell_size);
+  // Without the neighbour the same cluster's border is an open border: also trimmed, but it is
+  // the seam rule that stops the support within a cell of x = 0.5 here.
+  EXPECT_NEAR(p.masked_cells, left.size(), 0.02 * left.size());
+}

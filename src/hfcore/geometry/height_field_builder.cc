@@ -149,15 +149,47 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
   // (patch numbers continue across calls), then the masks from the final frames, then the
   // resampling: cells of one patch in parallel, patches in order.
   size_t next_patch_number = 0;
+  // Owner (patch number) of every input point, for the support trim at seams.
+  constexpr uint32_t kNoOwner = 0xffffffffu;
+  std::vector<uint32_t> owner(points.size(), kNoOwner);
   auto build_patches = [&](const std::vector<Cluster> &cluster_set, bool timed) -> Status {
     const size_t clusters = cluster_set.size();
+    for (size_t c = 0; c < clusters; ++c)
+      for (uint32_t index : cluster_set[c].points)
+        owner[index] = static_cast<uint32_t>(next_patch_number + c);
+    // Neighbouring points of each cluster (two rings of the k-nn graph) that belong to
+    // another patch and face the same way: where the support meets them it is a seam.
+    std::vector<std::vector<uint32_t>> foreign(clusters);
+    if (options.parameterization.trim_support) {
+      ParallelForRange(clusters, threads, 1, [&](size_t begin, size_t end) {
+        for (size_t c = begin; c < end; ++c) {
+          const uint32_t self = static_cast<uint32_t>(next_patch_number + c);
+          const Vec3 axis = cluster_set[c].cone.axis.normalized();
+          std::vector<uint32_t> &out = foreign[c];
+          auto add_neighbours = [&](uint32_t i) {
+            for (uint32_t e = graph.begin(i); e < graph.end(i); ++e) {
+              const uint32_t q = graph.neighbours[e];
+              if (owner[q] != self && oriented[q].dot(axis) > 0.0) out.push_back(q);
+            }
+          };
+          for (uint32_t index : cluster_set[c].points) add_neighbours(index);
+          std::sort(out.begin(), out.end());
+          out.erase(std::unique(out.begin(), out.end()), out.end());
+          const size_t first_ring = out.size();
+          for (size_t k = 0; k < first_ring; ++k) add_neighbours(out[k]);
+          std::sort(out.begin(), out.end());
+          out.erase(std::unique(out.begin(), out.end()), out.end());
+        }
+      });
+    }
     std::vector<PatchParameterization> params(clusters);
     std::vector<Status> errors(clusters);
     ParallelForRange(clusters, threads, 1, [&](size_t begin, size_t end) {
       for (size_t c = begin; c < end; ++c) {
         StatusOr<PatchParameterization> p =
             ParameterizeCluster(points, cluster_set[c].points, cluster_set[c].cone.axis,
-                                options.parameterization, fallback_density);
+                                options.parameterization, fallback_density, &foreign[c],
+                                &oriented);
         if (p.ok())
           params[c] = std::move(p).value();
         else
@@ -180,8 +212,10 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
     std::vector<std::vector<uint8_t>> masks(clusters);
     ParallelForRange(clusters, threads, 1, [&](size_t begin, size_t end) {
       for (size_t c = begin; c < end; ++c) {
+        const SupportTrim trim =
+            MakeSupportTrim(options.parameterization, params[c].density, &foreign[c], &oriented);
         masks[c] = ComputeSupportMask(frames[c], points, cluster_set[c].points,
-                                      params[c].support_radius);
+                                      params[c].support_radius, &trim);
       }
     });
     if (timed) clock.Done("parameterization");

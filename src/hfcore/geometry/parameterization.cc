@@ -69,12 +69,178 @@ PatchFrame FrameWithSpacing(const BasePlane &base, double spacing) {
 
 }  // namespace
 
+namespace {
+
+// Calls visit(cell, dx, dy, d2) for every cell whose centre is closer than `radius` to the
+// projection of one of `indices` (every such pair, duplicates included); (dx, dy) = cell centre
+// minus projected point, in cells, d2 = dx² + dy².
+template <typename Visit>
+void ForEachCellNear(const PatchFrame &frame, const PointList &points,
+                     const std::vector<uint32_t> &indices, double radius, Visit visit) {
+  const double r = radius / frame.cell_size;
+  const double r2 = r * r;
+  if (!(r > 0.0)) return;
+  for (uint32_t index : indices) {
+    const Vec2 g = frame.GridCoordinates(points[index]);
+    const double i_lo = std::ceil(g.x() - r - 0.5), i_hi = std::floor(g.x() + r - 0.5);
+    const double j_lo = std::ceil(g.y() - r - 0.5), j_hi = std::floor(g.y() + r - 0.5);
+    const int i0 = static_cast<int>(std::max(0.0, i_lo));
+    const int i1 = static_cast<int>(std::min<double>(frame.width - 1, i_hi));
+    const int j0 = static_cast<int>(std::max(0.0, j_lo));
+    const int j1 = static_cast<int>(std::min<double>(frame.height - 1, j_hi));
+    for (int j = j0; j <= j1; ++j) {
+      const double dy = j + 0.5 - g.y();
+      for (int i = i0; i <= i1; ++i) {
+        const double dx = i + 0.5 - g.x();
+        const double d2 = dx * dx + dy * dy;
+        if (d2 >= r2) continue;
+        visit(frame.CellIndex(i, j), dx, dy, d2);
+      }
+    }
+  }
+}
+
+// Octant 0..7 (45-degree sectors counter-clockwise from +x) of a non-zero direction.
+int Octant(double x, double y) {
+  if (y >= 0.0 && x > 0.0) return y < x ? 0 : 1;
+  if (y > 0.0) return y > -x ? 2 : 3;
+  if (x < 0.0) return -y < -x ? 4 : 5;
+  return -y > x ? 6 : 7;
+}
+
+// Longest circular run of empty sectors in an 8-bit occupancy set.
+int LongestEmptyRun(uint8_t sectors) {
+  if (sectors == 0) return 8;
+  int best = 0, run = 0;
+  for (int k = 0; k < 16; ++k) {
+    if (sectors & (1u << (k & 7))) {
+      run = 0;
+    } else {
+      best = std::max(best, ++run);
+    }
+  }
+  return std::min(best, 8);
+}
+
+double SegmentDistance(const Vec2 &c, const Vec2 &a, const Vec2 &b) {
+  const Vec2 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0.0 ? std::max(0.0, std::min(1.0, (c - a).dot(ab) / len2)) : 0.0;
+  return (a + t * ab - c).norm();
+}
+
+// Distance of c to the convex hull of `points` (0 inside or on it; infinity if empty).
+double DistanceOutsideHull(const Vec2 &c, const PointList2 &points) {
+  const PointList2 hull = ConvexHull2(points);
+  if (hull.empty()) return std::numeric_limits<double>::infinity();
+  if (hull.size() == 1) return (hull[0] - c).norm();
+  if (hull.size() == 2) return SegmentDistance(c, hull[0], hull[1]);
+  bool inside = true;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < hull.size(); ++k) {
+    const Vec2 &a = hull[k], &b = hull[(k + 1) % hull.size()];
+    const Vec2 e = b - a, w = c - a;
+    if (e.x() * w.y() - e.y() * w.x() < 0.0) inside = false;
+    best = std::min(best, SegmentDistance(c, a, b));
+  }
+  return inside ? 0.0 : best;
+}
+
+}  // namespace
+
+SupportTrim MakeSupportTrim(const ParameterizationOptions &options, double density,
+                            const std::vector<uint32_t> *foreign, const PointList *normals) {
+  SupportTrim trim;
+  trim.foreign = foreign;
+  trim.normals = normals;
+  trim.border_margin = options.trim_support ? options.border_margin_factor * density : -1.0;
+  trim.ownership_margin = options.trim_support ? options.ownership_margin_factor * density : -1.0;
+  trim.border_radius = options.border_radius_factor * density;
+  return trim;
+}
+
 std::vector<uint8_t> ComputeSupportMask(const PatchFrame &frame, const PointList &points,
-                                        const std::vector<uint32_t> &cluster, double radius) {
+                                        const std::vector<uint32_t> &cluster, double radius,
+                                        const SupportTrim *trim) {
   std::vector<uint8_t> mask(frame.cell_count(), 0);
   if (frame.cell_count() == 0 || !(frame.cell_size > 0.0)) return mask;
-  std::vector<uint8_t> *seen = &mask;  // the mask itself records what has been visited
-  ForEachSupportCell(frame, points, cluster, radius, seen, [](size_t) {});
+  const bool trimming = trim != nullptr && (trim->border_margin >= 0.0 || trim->ownership_margin >= 0.0);
+  if (!trimming) {
+    std::vector<uint8_t> *seen = &mask;  // the mask itself records what has been visited
+    ForEachSupportCell(frame, points, cluster, radius, seen, [](size_t) {});
+    return mask;
+  }
+  static const std::vector<uint32_t> kNone;
+  const std::vector<uint32_t> &foreign = trim->foreign ? *trim->foreign : kNone;
+  const size_t cells = frame.cell_count();
+  constexpr float kFar = std::numeric_limits<float>::infinity();
+  std::vector<float> own_d2(cells, kFar), foreign_d2;
+  std::vector<uint8_t> sectors(cells, 0);
+  ForEachCellNear(frame, points, cluster, radius, [&](size_t cell, double dx, double dy, double d2) {
+    mask[cell] = 1;
+    own_d2[cell] = std::min(own_d2[cell], static_cast<float>(d2));
+    if (d2 > 0.0) sectors[cell] |= static_cast<uint8_t>(1u << Octant(-dx, -dy));
+  });
+  if (!foreign.empty()) {
+    foreign_d2.assign(cells, kFar);
+    ForEachCellNear(frame, points, foreign, radius, [&](size_t cell, double dx, double dy, double d2) {
+      if (!mask[cell]) return;
+      foreign_d2[cell] = std::min(foreign_d2[cell], static_cast<float>(d2));
+      if (d2 > 0.0) sectors[cell] |= static_cast<uint8_t>(1u << Octant(-dx, -dy));
+    });
+  }
+  const double s = frame.cell_size;
+  // Seams: the nearer cluster owns the cell (a small overlap keeps the union closed).
+  if (trim->ownership_margin >= 0.0 && !foreign.empty()) {
+    const double margin = trim->ownership_margin / s;
+    for (size_t cell = 0; cell < cells; ++cell) {
+      if (!mask[cell] || !(foreign_d2[cell] < kFar)) continue;
+      if (std::sqrt(double(own_d2[cell])) > std::sqrt(double(foreign_d2[cell])) + margin)
+        mask[cell] = 0;
+    }
+  }
+  // Open borders: a cell with an empty open half-plane of neighbours may lie outside their
+  // hull (no run of 3 empty octants: inside for sure); measure how far.
+  if (trim->border_margin >= 0.0) {
+    const double margin = trim->border_margin / s;
+    // On a sample (within the margin, however tilted): inside the margin of the hull.
+    const double sure = trim->normals != nullptr ? 0.2 * margin : margin;
+    const double margin2 = sure * sure;
+    std::vector<size_t> candidates;
+    for (size_t cell = 0; cell < cells; ++cell) {
+      if (!mask[cell]) continue;
+      double nearest2 = own_d2[cell];
+      if (!foreign_d2.empty()) nearest2 = std::min<double>(nearest2, foreign_d2[cell]);
+      if (nearest2 <= margin2) continue;  // on a sample: within the margin of the hull
+      if (LongestEmptyRun(sectors[cell]) >= 3) candidates.push_back(cell);
+    }
+    if (!candidates.empty()) {
+      PointList2 grid_points;
+      grid_points.reserve(cluster.size() + foreign.size());
+      for (uint32_t index : cluster) grid_points.push_back(frame.GridCoordinates(points[index]));
+      for (uint32_t index : foreign) grid_points.push_back(frame.GridCoordinates(points[index]));
+      std::vector<uint32_t> point_of;  // grid point -> index in `points`
+      point_of.reserve(grid_points.size());
+      point_of.insert(point_of.end(), cluster.begin(), cluster.end());
+      point_of.insert(point_of.end(), foreign.begin(), foreign.end());
+      const KdTree2 tree(grid_points);
+      const double r = std::min(radius, trim->border_radius > 0.0 ? trim->border_radius : radius) / s;
+      const Vec3 axis = frame.u.cross(frame.v).normalized();
+      std::vector<Neighbour> near;
+      PointList2 local;
+      for (size_t cell : candidates) {
+        const Vec2 c(static_cast<double>(cell % frame.width) + 0.5,
+                     static_cast<double>(cell / frame.width) + 0.5);
+        tree.Radius(c, r, &near);
+        local.clear();
+        for (const Neighbour &nb : near) local.push_back(grid_points[nb.index]);
+        double tilt = 1.0;  // cosine of the surface's tilt at the nearest point
+        if (trim->normals != nullptr && !near.empty())
+          tilt = std::max(0.2, std::abs((*trim->normals)[point_of[near.front().index]].dot(axis)));
+        if (DistanceOutsideHull(c, local) > margin * std::min(1.0, tilt)) mask[cell] = 0;
+      }
+    }
+  }
   return mask;
 }
 
@@ -82,7 +248,9 @@ StatusOr<PatchParameterization> ParameterizeCluster(const PointList &points,
                                                     const std::vector<uint32_t> &cluster,
                                                     const Vec3 &axis,
                                                     const ParameterizationOptions &options,
-                                                    double fallback_density) {
+                                                    double fallback_density,
+                                                    const std::vector<uint32_t> *foreign,
+                                                    const PointList *normals) {
   if (cluster.empty()) return InvalidArgument("parameterization: empty cluster");
   if (!(axis.norm() > 0.0) || !std::isfinite(axis.norm())) {
     return InvalidArgument("parameterization: invalid cone axis");
@@ -139,6 +307,7 @@ StatusOr<PatchParameterization> ParameterizeCluster(const PointList &points,
   if (!(density > 0.0) || !std::isfinite(density)) density = fallback_density;
   result.density = density;
   result.support_radius = options.support_radius_factor * density;
+  const SupportTrim trim = MakeSupportTrim(options, density, foreign, normals);
 
   // Grid domain: the minimum-area rectangle, long side first.
   const Rectangle2 rect = MinimumAreaRectangle(projected);
@@ -173,9 +342,14 @@ StatusOr<PatchParameterization> ParameterizeCluster(const PointList &points,
   for (int step = 0; step < std::max(1, options.max_search_steps); ++step) {
     spacing = std::max(spacing, min_spacing);
     const PatchFrame frame = FrameWithSpacing(base, spacing);
-    scratch.assign(frame.cell_count(), 0);
     size_t masked = 0;
-    ForEachSupportCell(frame, points, cluster, radius, &scratch, [&](size_t) { ++masked; });
+    if (options.trim_support) {
+      const std::vector<uint8_t> mask = ComputeSupportMask(frame, points, cluster, radius, &trim);
+      masked = static_cast<size_t>(std::count(mask.begin(), mask.end(), 1));
+    } else {
+      scratch.assign(frame.cell_count(), 0);
+      ForEachSupportCell(frame, points, cluster, radius, &scratch, [&](size_t) { ++masked; });
+    }
     const double error = std::abs(static_cast<double>(masked) - static_cast<double>(target));
     if (error < best_error) {
       best_error = error;

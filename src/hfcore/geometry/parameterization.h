@@ -30,6 +30,33 @@ struct ParameterizationOptions {
   // The spacing search stops when |masked - target| <= count_tolerance * target.
   double count_tolerance = 0.02;
   int max_search_steps = 40;
+  // Trimming of the support (SupportTrim below), in units of mu. Open borders: a cell whose
+  // centre lies farther than border_margin_factor * mu outside the convex hull of the input
+  // points within border_radius_factor * mu of it is beyond where the surface ends (a hole, a
+  // scan border) and leaves the mask; the small radius keeps concave notches of the border
+  // from being bridged (bunny: 1.5 mu left 14 points more than half a spacing past a hole,
+  // 1.0 mu leaves 3). Seams: a cell closer by more than
+  // ownership_margin_factor * mu to a point of a neighbouring cluster than to its own
+  // cluster's points is that cluster's, and leaves the mask too.
+  bool trim_support = true;
+  double border_margin_factor = 0.25;
+  double ownership_margin_factor = 0.25;
+  double border_radius_factor = 1.0;
+};
+
+// The points that bound a cluster's support besides its own: points of neighbouring clusters
+// on the same side of the surface (indices into the same point list). They stop the mask at a
+// seam (ownership) and tell a seam from an open border (the hull test).
+struct SupportTrim {
+  const std::vector<uint32_t> *foreign = nullptr;  // may be null or empty: no neighbours
+  // Oriented unit normals of the point list (optional). Distances in the base plane shrink by
+  // the cosine of the surface's tilt against the axis; with normals the border test measures
+  // along the surface (the nearest point's tilt), without them in the plane.
+  const PointList *normals = nullptr;
+  double border_margin = 0.0;     // absolute lengths (factor * mu); < 0 disables the test
+  double ownership_margin = 0.0;  // < 0 disables the test
+  // Neighbourhood of the hull test (<= the support radius; 0 = the support radius).
+  double border_radius = 0.0;
 };
 
 struct PatchParameterization {
@@ -43,16 +70,28 @@ struct PatchParameterization {
 // `axis` is the cluster's normal-cone axis (need not be exactly unit). `fallback_density` is
 // used for mu when the cluster cannot give one (a single point, or all projections equal);
 // it must be positive.
+// `foreign`, if given, are the cluster's neighbouring points (SupportTrim::foreign); trimming
+// follows options.trim_support.
 StatusOr<PatchParameterization> ParameterizeCluster(const PointList &points,
                                                     const std::vector<uint32_t> &cluster,
                                                     const Vec3 &axis,
                                                     const ParameterizationOptions &options,
-                                                    double fallback_density);
+                                                    double fallback_density,
+                                                    const std::vector<uint32_t> *foreign = nullptr,
+                                                    const PointList *normals = nullptr);
+
+// The trim that ParameterizeCluster applied (lengths from the cluster's mu and the options).
+SupportTrim MakeSupportTrim(const ParameterizationOptions &options, double density,
+                            const std::vector<uint32_t> *foreign,
+                            const PointList *normals = nullptr);
 
 // Support mask of `frame` (cell_count() entries, row-major): 1 where the cell centre is closer
 // than `radius` to the projection of a cluster point onto the frame's (u, v) plane.
+// With `trim`, cells beyond an open border or owned by a neighbouring cluster are removed
+// (ParameterizationOptions::trim_support).
 std::vector<uint8_t> ComputeSupportMask(const PatchFrame &frame, const PointList &points,
-                                        const std::vector<uint32_t> &cluster, double radius);
+                                        const std::vector<uint32_t> &cluster, double radius,
+                                        const SupportTrim *trim = nullptr);
 
 }  // namespace hf
 
