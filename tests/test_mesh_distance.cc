@@ -324,6 +324,12 @@ TEST(MeshDistance, MeasureIsDeterministicAcrossThreadCounts) {
   EXPECT_EQ(strided.samples, 5000u);
   ASSERT_EQ(sub.size(), 5000u);
   EXPECT_EQ(sub[3], d1[12]);
+  // A non-finite point spoils both figures rather than vanishing from the maximum.
+  PointList with_nan = points;
+  with_nan[100].y() = std::nan("");
+  const hf::PointsToMeshDistance spoiled = hf::MeasurePointsToMesh(mesh, with_nan, 2);
+  EXPECT_TRUE(std::isnan(spoiled.rms));
+  EXPECT_TRUE(std::isnan(spoiled.max));
   // No points, or no faces.
   EXPECT_EQ(hf::MeasurePointsToMesh(mesh, PointList(), 2).samples, 0u);
   EXPECT_TRUE(std::isinf(hf::MeasurePointsToMesh(TriangleMeshDistance(), points, 2).rms));

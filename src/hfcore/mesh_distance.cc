@@ -327,7 +327,7 @@ PointsToMeshDistance MeasurePointsToMesh(const TriangleMeshDistance &mesh, const
   double sum = 0.0, max_sq = 0.0;
   for (size_t s = 0; s < samples; ++s) {
     sum += sq[s];
-    max_sq = std::max(max_sq, sq[s]);
+    if (sq[s] > max_sq || std::isnan(sq[s])) max_sq = sq[s];  // NaN, once seen, stays
   }
   result.samples = samples;
   result.rms = std::sqrt(sum / static_cast<double>(samples));

@@ -108,7 +108,8 @@ struct PointsToMeshDistance {
 // most max_samples: an estimate for searches over many candidates) on up to `threads` threads
 // (<= 0: all cores). Squared distances are summed in index order, so the result is the same
 // for any thread count. `distances` (optional) receives the distance of every measured point,
-// in order. An empty point set gives zeros; an empty mesh gives +infinity.
+// in order. An empty point set gives zeros; an empty mesh gives +infinity; a non-finite point
+// makes rms and max NaN.
 PointsToMeshDistance MeasurePointsToMesh(const TriangleMeshDistance &mesh, const PointList &points,
                                          int threads, std::vector<double> *distances = nullptr,
                                          size_t max_samples = 0);
