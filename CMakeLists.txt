@@ -52,6 +52,8 @@ include(third_party/Dependencies.cmake)
 
 add_subdirectory(src/hfcore)
 add_subdirectory(src/draco_ext)
+add_subdirectory(src/capi)    # libhfdraco_c.so, the C API
+add_subdirectory(python)      # the Python module, into <build>/python
 if(HFDRACO_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
