@@ -59,10 +59,13 @@ def test_bytes_equal_hfdraco_encoder(tmp_path, surface, kwargs, flags, attribute
                                                             "-quiet"]),
                                            ("kd_tree", ["-method", "kd_tree", "-qp", "11"])])
 def test_bunny_bytes_equal_hfdraco_encoder(tmp_path, method, flags):
-    path = model_path("bunny.ply")
+    # The bunny's points only: bunny.ply also has faces, which the tool may read (the module
+    # takes points, normals and colours).
+    points = read_ply(model_path("bunny.ply"))["points"]
+    ply = tmp_path / "bunny_points.ply"
+    write_ply(ply, points)
     expected_path = tmp_path / "bunny.drc"
-    run([tool("hfdraco_encoder"), "-i", path, "-point_cloud", "-o", expected_path] + flags)
-    points = read_ply(path)["points"]
+    run([tool("hfdraco_encoder"), "-i", ply, "-o", expected_path] + flags)
     kwargs = {"bpp": 2.0} if method == "heightfield" else {"qp": 11}
     # float64 input, as numpy users (and Open3D) have it: rounds back to the file's float32.
     data = hfdraco.encode(points.astype(np.float64), method=method, **kwargs)
@@ -151,3 +154,28 @@ def test_gil_is_released_while_encoding():
     assert end - start > 0.2, "the encode was too short to tell"
     # With the GIL held the ticker could not run at all during the call.
     assert len(during) >= 10, "%d ticks in %.2f s of encoding" % (len(during), end - start)
+
+
+def test_concurrent_calls_from_threads(surface):
+    points = surface[0]
+    expected = hfdraco.encode(points, bpp=3)
+    results, messages = [], []
+
+    def good():
+        results.append(hfdraco.encode(points, bpp=3, threads=1))
+
+    def bad():
+        for _ in range(20):
+            try:
+                hfdraco.encode(points, bpp=-1)
+            except ValueError as e:
+                messages.append(str(e))
+
+    threads = [threading.Thread(target=f) for f in (good, bad, good, bad)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert results == [expected, expected]
+    # Each thread reads its own error message (thread-local in the C API).
+    assert len(messages) == 40 and all("option bpp=-1: expects a rate" in m for m in messages)
