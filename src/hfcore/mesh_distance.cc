@@ -23,8 +23,8 @@ bool IsFinite(const Vec3 &p) {
 
 // Ericson, "Real-Time Collision Detection" 5.1.5: find the Voronoi region of p (vertex, edge
 // or face) from the signs of dot products, with the b- and c-relative products derived from
-// the precomputed edge products. In the face region the distance is taken along the unit
-// normal, which is the most accurate form.
+// the edge products. In the face region the squared distance is (ap·n)²/|n|², n = ab × ac,
+// the most accurate form.
 double TriangleMeshDistance::SquaredDistanceToTriangle(const Triangle &t, const Vec3 &p,
                                                        Vec3 *closest) {
   const Vec3 ap = p - t.a;
@@ -34,14 +34,15 @@ double TriangleMeshDistance::SquaredDistanceToTriangle(const Triangle &t, const 
     return (p - q).squaredNorm();
   };
   if (d1 <= 0.0 && d2 <= 0.0) return at(t.a);  // vertex a
-  const double d3 = d1 - t.ab_ab, d4 = d2 - t.ab_ac;  // ab·(p - b), ac·(p - b)
+  const double ab_ab = t.ab.squaredNorm(), ab_ac = t.ab.dot(t.ac);
+  const double d3 = d1 - ab_ab, d4 = d2 - ab_ac;  // ab·(p - b), ac·(p - b)
   if (d3 >= 0.0 && d4 <= d3) return at(Vec3(t.a + t.ab));  // vertex b
   const double vc = d1 * d4 - d3 * d2;
   if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {  // edge ab
     const double v = d1 / (d1 - d3);
     return at(Vec3(t.a + v * t.ab));
   }
-  const double d5 = d1 - t.ab_ac, d6 = d2 - t.ac_ac;  // ab·(p - c), ac·(p - c)
+  const double d5 = d1 - ab_ac, d6 = d2 - t.ac.squaredNorm();  // ab·(p - c), ac·(p - c)
   if (d6 >= 0.0 && d5 <= d6) return at(Vec3(t.a + t.ac));  // vertex c
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {  // edge ac
@@ -54,12 +55,13 @@ double TriangleMeshDistance::SquaredDistanceToTriangle(const Triangle &t, const 
     return at(Vec3(t.a + t.ab + w * (t.ac - t.ab)));
   }
   // Face: va, vb, vc > 0 here for a non-degenerate triangle.
-  const double height = ap.dot(t.unit_normal);
+  const Vec3 normal = t.ab.cross(t.ac);
+  const double along = ap.dot(normal);
   if (closest) {
     const double inv = 1.0 / (va + vb + vc);
     *closest = t.a + (vb * inv) * t.ab + (vc * inv) * t.ac;
   }
-  return height * height;
+  return along * along / normal.squaredNorm();
 }
 
 StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const TriangleMesh &mesh, int threads) {
@@ -125,10 +127,6 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vert
       t.a = vertices[face[0]];
       t.ab = vertices[face[1]] - t.a;
       t.ac = vertices[face[2]] - t.a;
-      t.unit_normal = t.ab.cross(t.ac).normalized();
-      t.ab_ab = t.ab.squaredNorm();
-      t.ab_ac = t.ab.dot(t.ac);
-      t.ac_ac = t.ac.squaredNorm();
       t.face = item.face;
     }
   });

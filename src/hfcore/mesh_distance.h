@@ -64,11 +64,10 @@ class TriangleMeshDistance {
   MeshClosestPoint ClosestPointNear(const Vec3 &q, uint32_t *hint) const;
 
  private:
-  // One usable triangle, with what the closest-point test needs precomputed.
+  // One usable triangle.
   struct Triangle {
-    Vec3 a, ab, ac;  // vertex a and the edges b - a, c - a
-    Vec3 unit_normal;
-    double ab_ab, ab_ac, ac_ac;
+    Vec3 a, ab, ac;  // vertex a and the edges b - a, c - a (the rest is recomputed: less memory
+                     // traffic, and faster to build)
     uint32_t face;  // index into the input faces
   };
   // Boxes in float, rounded outwards: half the memory traffic, and still a lower bound.
