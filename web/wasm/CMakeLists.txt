@@ -110,28 +110,29 @@ file(WRITE "${features_dir}/draco_features.h.new" [=[
 ]=])
 configure_file("${features_dir}/draco_features.h.new" "${features_dir}/draco_features.h" COPYONLY)
 
-# Size first (-Oz), except our hot decoding loops (-O2). -fwasm-exceptions: native WebAssembly
-# exceptions, so that a failed allocation inside Draco becomes the same error as natively
-# (decode.cc catches std::bad_alloc) instead of an abort; no JavaScript exception glue.
-# -ffp-contract=off as in the native build (bit-identical positions).
-set(common_flags -fwasm-exceptions -ffp-contract=off)
+# -O3 throughout: measured on dragon at 2 bpp (Node 20), -Oz decodes 2.3x slower than native
+# (kd-tree files 4x) for a .wasm of 85 KB gzipped; -O3 decodes as fast as native for 109 KB.
+# -fwasm-exceptions: native WebAssembly exceptions, so that a failed allocation inside Draco
+# becomes the same error as natively (decode.cc catches std::bad_alloc) instead of an abort,
+# with no JavaScript exception glue. -ffp-contract=off as in the native build (bit-identical
+# positions).
+set(HFDRACO_WASM_OPT -O3 CACHE STRING "optimisation level of the WebAssembly build (compile and link)")
+set(common_flags -fwasm-exceptions -ffp-contract=off ${HFDRACO_WASM_OPT})
 add_executable(hfdraco_decoder_core
   ${CMAKE_CURRENT_SOURCE_DIR}/hfdraco_wasm.cc ${HFDRACO_DECODER_SOURCES} ${DRACO_DECODER_SOURCES})
 target_include_directories(hfdraco_decoder_core PRIVATE
-  "${CMAKE_CURRENT_BINARY_DIR}/include" "${HFDRACO_ROOT}/src" "${DRACO_SOURCE_DIR}/src")
+  "${CMAKE_CURRENT_BINARY_DIR}/include" "${HFDRACO_ROOT}/src")
+# Draco as a system include: its headers warn under clang 14 (not ours to fix).
+target_include_directories(hfdraco_decoder_core SYSTEM PRIVATE "${DRACO_SOURCE_DIR}/src")
 target_include_directories(hfdraco_decoder_core SYSTEM PRIVATE "${EIGEN3_INCLUDE_DIR}")
 target_compile_definitions(hfdraco_decoder_core PRIVATE EIGEN_MPL2_ONLY EIGEN_DONT_VECTORIZE NDEBUG)
-target_compile_options(hfdraco_decoder_core PRIVATE ${common_flags} -Oz)
-set(hot_sources ${hf}/coding/tarp_interleave.cc ${hf}/coding/tarp_decoder.cc ${hf}/coding/wavelet.cc
-                ${hf}/coding/mask_decoder.cc ${hf}/coding/arithmetic_decoder.cc ${hf}/patch.cc
-                ${hf}/decoder.cc)
-set_source_files_properties(${hot_sources} PROPERTIES COMPILE_OPTIONS "-O2")
+target_compile_options(hfdraco_decoder_core PRIVATE ${common_flags})
 # Draco 1.5.5 derives its iterators from std::iterator, deprecated in C++17.
 set_source_files_properties(${DRACO_DECODER_SOURCES} PROPERTIES COMPILE_OPTIONS
                             "-Wno-deprecated-declarations")
 set_target_properties(hfdraco_decoder_core PROPERTIES OUTPUT_NAME hfdraco_decoder SUFFIX ".js")
 target_link_options(hfdraco_decoder_core PRIVATE
-  ${common_flags} -Oz
+  ${common_flags}
   -sMODULARIZE=1 -sEXPORT_NAME=HfdracoDecoderCore -sENVIRONMENT=web,worker
   -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=2GB -sABORTING_MALLOC=0
   -sFILESYSTEM=0 -sDYNAMIC_EXECUTION=0 -sTEXTDECODER=2
