@@ -38,7 +38,7 @@ if [ ! -f "$draco_src/src/draco/compression/decode.cc" ]; then
         "${sudo_cmd[@]}" tee "$src_list" >/dev/null
       "${sudo_cmd[@]}" apt-get update -qq -o Dir::Etc::sourcelist="$src_list" \
         -o Dir::Etc::sourceparts=- -o APT::Get::List-Cleanup=0
-      apt-get source --download-only draco 2>&1 | grep -v '^W: Download is performed unsandboxed' || true
+      apt-get source --download-only draco 2>&1 >/dev/null | grep -v "^W: Download is performed unsandboxed" || true
     fi
   fi
   tarball="$(ls draco_"$draco_version"*.orig.tar.* 2>/dev/null | head -n1)"
