@@ -34,6 +34,8 @@ window.addEventListener('resize', () => {
 });
 
 const pool = new HfdracoDecoderPool();
+// For scripts and tests: the scene, the camera and the loaded model.
+window.hfdracoViewer = { scene, camera, model: null, pool };
 const dracoLoader = new DRACOLoader().setDecoderPath('./node_modules/three/examples/jsm/libs/draco/');
 
 const $ = (id) => document.getElementById(id);
@@ -122,6 +124,7 @@ async function open(name, getBuffer, resourcePath = '') {
     }
     model = object;
     scene.add(model);
+    window.hfdracoViewer.model = model;
 
     const box = new THREE.Box3().setFromObject(model);
     if (box.isEmpty()) throw new Error('the file holds no geometry');
@@ -164,7 +167,7 @@ async function open(name, getBuffer, resourcePath = '') {
     $('s-decode').textContent = decodeMs === null ? '- (not by hfdraco)' : decodeMs.toFixed(1) + ' ms (in a worker)';
     $('s-frame').textContent = firstFrameMs.toFixed(0) + ' ms';
     $('s-colour').textContent = [...colourings].join(', ') || '-';
-    setStatus('ok', { points, bytes, method, decodeMs: decodeMs === null ? '' : decodeMs.toFixed(2), firstFrameMs: firstFrameMs.toFixed(1) });
+    setStatus('ok', { points, bytes, method, colours: [...colourings].join(','), decodeMs: decodeMs === null ? '' : decodeMs.toFixed(2), firstFrameMs: firstFrameMs.toFixed(1) });
     delete document.body.dataset.error;
   } catch (e) {
     const message = e && e.message ? e.message : String(e);

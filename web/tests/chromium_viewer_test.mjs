@@ -74,6 +74,35 @@ const hfGlb = fs.readFileSync(path.join(data, 'surface_hf.glb'));
   damaged.fill(0, (view.byteOffset || 0) + 12, (view.byteOffset || 0) + view.byteLength);
   fs.writeFileSync(path.join(data, 'surface_hf_damaged.glb'), makeGlb(json, damaged));
 }
+// The surface with normals and colours: the plugin must hand them to three as attributes.
+{
+  const rows = [];
+  const pts = run('hfdraco_make_surface', '-o', path.join(data, 'small.ply'), '-n', '20000') && readPlyPositions(fs.readFileSync(path.join(data, 'small.ply')));
+  for (let i = 0; i < pts.length; i += 3) {
+    const [x, y, z] = [pts[i], pts[i + 1], pts[i + 2]];
+    const r = Math.hypot(x, y, z) || 1;
+    rows.push(`${x} ${y} ${z} ${x / r} ${y / r} ${z / r} ${(i * 7) % 256} ${(i * 13) % 256} ${(i * 29) % 256}`);
+  }
+  const header = `ply\nformat ascii 1.0\nelement vertex ${rows.length}\nproperty float x\nproperty float y\nproperty float z\n` +
+    'property float nx\nproperty float ny\nproperty float nz\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n';
+  fs.writeFileSync(path.join(data, 'coloured.ply'), header + rows.join('\n') + '\n');
+  run('hfdraco_gltf', 'compress', path.join(data, 'coloured.ply'), path.join(data, 'coloured_hf.glb'), '-bpp', '12', '-quiet');
+  const normalsOnly = header.replace(/property uchar red\nproperty uchar green\nproperty uchar blue\n/, '');
+  fs.writeFileSync(path.join(data, 'normals.ply'), normalsOnly + rows.map((r) => r.split(' ').slice(0, 6).join(' ')).join('\n') + '\n');
+  run('hfdraco_gltf', 'compress', path.join(data, 'normals.ply'), path.join(data, 'normals_hf.glb'), '-bpp', '10', '-quiet');
+}
+// Positions of a binary little-endian float x y z PLY (hfdraco_make_surface's output).
+function readPlyPositions(bytes) {
+  const end = bytes.indexOf('end_header\n') + 11;
+  const header = bytes.subarray(0, end).toString('latin1');
+  if (!header.includes('binary_little_endian') || !/property float x\nproperty float y\nproperty float z\n(?!property)/.test(header)) {
+    throw new Error('unexpected PLY layout from hfdraco_make_surface');
+  }
+  const count = Number(/element vertex (\d+)/.exec(header)[1]);
+  const out = [];
+  for (let i = 0; i < 3 * count; ++i) out.push(bytes.readFloatLE(end + 4 * i));
+  return out;
+}
 let bunny = null;
 if (models && fs.existsSync(path.join(models, 'bunny.ply'))) {
   bunny = path.join(data, 'bunny_hf.glb');
@@ -218,15 +247,19 @@ try {
     ['surface_hf.glb', positionCount(path.join(data, 'surface_hf.glb')), 'HFDRACO_point_cloud_compression'],
     ['surface_kd.glb', 30000, 'KHR_draco_mesh_compression'],
     ['surface_hf.drc', null, 'heightfield'],
+    ['coloured_hf.glb', positionCount(path.join(data, 'coloured_hf.glb')), 'HFDRACO_point_cloud_compression', 'COLOR_0'],
+    ['normals_hf.glb', positionCount(path.join(data, 'normals_hf.glb')), 'HFDRACO_point_cloud_compression', 'NORMAL'],
   ];
   if (bunny) cases.push(['bunny_hf.glb', positionCount(bunny), 'HFDRACO_point_cloud_compression']);
-  for (const [file, expected, method] of cases) {
+  for (const [file, expected, method, colours = 'height (no colour or normal attribute)'] of cases) {
     const state = await openInViewer(file);
     if (!check(state.status === 'ok', `${file}: status ${state.status} (${state.error || ''})`)) continue;
     const count = expected ?? nativeCount(path.join(data, file));
     check(Number(state.points) === count, `${file}: viewer shows ${state.points} points, expected ${count}`);
     check(state.method === method, `${file}: method ${state.method}, expected ${method}`);
     check(Number(state.bytes) === fs.statSync(path.join(data, file)).size, `${file}: file bytes ${state.bytes}`);
+    check(state.colours === colours, `${file}: coloured by ${state.colours}, expected ${colours}`);
+    if (colours !== 'height (no colour or normal attribute)') await checkAttributes(file);
     const shot = await page.screenshot({ path: path.join(tmp, file + '.png') });
     const img = decodePng(shot);
     const centre = foreground(img, 0.4, 0.4, 0.6, 0.6);
@@ -255,6 +288,41 @@ try {
 } finally {
   await browser.close();
   server.close();
+}
+
+// The attributes three got from the plugin equal those hfdraco_decoder writes for the glb's
+// stream (same point order): positions, normals and colours (COLOR_0 as normalized bytes).
+async function checkAttributes(file) {
+  const glb = fs.readFileSync(path.join(data, file));
+  const json = glbJson(glb);
+  const view = json.bufferViews[json.meshes[0].primitives[0].extensions.HFDRACO_point_cloud_compression.bufferView];
+  const drc = path.join(data, file + '.stream.drc');
+  fs.writeFileSync(drc, glbBin(glb).subarray(view.byteOffset || 0, (view.byteOffset || 0) + view.byteLength));
+  run('hfdraco_decoder', '-i', drc, '-o', drc + '.ply');
+  const ply = fs.readFileSync(drc + '.ply');
+  const end = ply.indexOf('end_header\n') + 11;
+  const header = ply.subarray(0, end).toString('latin1');
+  const hasColour = header.includes('property uchar red');
+  const stride = 24 + (hasColour ? 3 : 0);
+  const got = await page.evaluate(() => {
+    let points = null;
+    window.hfdracoViewer.model.traverse((o) => { if (o.isPoints && !points) points = o; });
+    const g = points.geometry;
+    const pick = (name, n) => (g.attributes[name] ? Array.from(g.attributes[name].array.subarray(0, n)) : null);
+    return { count: g.attributes.position.count, position: pick('position', 300), normal: pick('normal', 300),
+             color: pick('color', 300), colorNormalized: g.attributes.color ? g.attributes.color.normalized : null };
+  });
+  let bad = 0;
+  for (let i = 0; i < 100; ++i) {
+    const o = end + i * stride;
+    for (let c = 0; c < 3; ++c) {
+      if (got.position[3 * i + c] !== ply.readFloatLE(o + 4 * c)) ++bad;
+      if (got.normal[3 * i + c] !== ply.readFloatLE(o + 12 + 4 * c)) ++bad;
+      if (hasColour && got.color[3 * i + c] !== ply[o + 24 + c]) ++bad;
+    }
+  }
+  check(bad === 0, `${file}: ${bad} of the first 100 points' attribute values in three differ from hfdraco_decoder's`);
+  if (hasColour) check(got.colorNormalized === true, `${file}: COLOR_0 should stay normalized bytes`);
 }
 
 // The native decoder's message for the stream of a glb (its bufferView written as a .drc).
