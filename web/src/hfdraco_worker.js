@@ -3,7 +3,10 @@
 // result's arrays are transferred, not copied.
 import HfdracoDecoderModule from './hfdraco_decoder.mjs';
 
-const decoderReady = HfdracoDecoderModule();
+// A WebAssembly memory never shrinks: after a decode that left it larger than this (a huge or
+// crafted file), the next task gets a fresh instance and the old one is garbage collected.
+const MAX_IDLE_MEMORY = 512 * 1024 * 1024;
+let decoderReady = HfdracoDecoderModule();
 
 self.onmessage = async (event) => {
   const { id, bytes } = event.data;
@@ -24,4 +27,5 @@ self.onmessage = async (event) => {
   } catch (e) {
     self.postMessage({ id, error: e && e.message ? e.message : String(e) });
   }
+  if (decoder.memoryBytes() > MAX_IDLE_MEMORY) decoderReady = HfdracoDecoderModule();
 };

@@ -44,6 +44,14 @@ function check(condition, message) {
     console.log(`FAIL: ${message}`);
   }
 }
+// The leak checks below compare heapInUse() before and after: it must see an allocation.
+{
+  const before = decoder.heapInUse();
+  const p = decoder._malloc(1000);
+  check(decoder.heapInUse() - before >= 1000, 'heapInUse() does not count a malloc of 1000 bytes');
+  decoder._free(p);
+  check(decoder.heapInUse() === before, 'heapInUse() does not return after free');
+}
 
 const run = (tool, ...toolArgs) => execFileSync(path.join(bin, tool), toolArgs, { stdio: ['ignore', 'pipe', 'pipe'] });
 
@@ -260,6 +268,16 @@ for (const [label, input, flags] of cases) {
   check(colour && colour.componentType === 5121 && colour.itemSize === 3, 'attributeList: COLOR_0 unsigned byte VEC3');
 }
 
+// The Draco stream of the first KHR_draco_mesh_compression primitive of a .gltf with a data: URI.
+function extractDracoStream(gltfFile) {
+  if (!fs.existsSync(gltfFile)) return null;
+  const gltf = JSON.parse(fs.readFileSync(gltfFile, 'utf8'));
+  const data = Buffer.from(gltf.buffers[0].uri.split(',', 2)[1], 'base64');
+  const ext = gltf.meshes[0].primitives[0].extensions.KHR_draco_mesh_compression;
+  const view = gltf.bufferViews[ext.bufferView];
+  return data.subarray(view.byteOffset || 0, (view.byteOffset || 0) + view.byteLength);
+}
+
 // ---- damaged input ----
 let threw = 0;
 function expectThrowLikeNative(label, bytes) {
@@ -296,6 +314,29 @@ for (let k = 0; k < 12; ++k) {
   decodeBoth(`heightfield_flip_${k}`, b);
 }
 check(threw >= 15, `only ${threw} damaged inputs threw`);
+// A stock stream declaring 67,108,864 points without their data (fuzz finding kept in
+// testdata/regressions): Draco allocates 805 MB first, then fails like the native decoder.
+const huge = extractDracoStream(path.join(path.dirname(new URL(import.meta.url).pathname),
+  '../../testdata/regressions/gltf_expand/draco-sequential-huge-point-count.gltf'));
+if (huge) {
+  expectThrowLikeNative('huge_point_count', huge);
+  // 2^30 points: an allocation beyond the 2 GB WebAssembly memory, refused with an error (the
+  // native decoder is not run on it: it would try to allocate 12 GB). No abort, nothing left.
+  const bigger = Buffer.from(huge);
+  check(bigger.readUInt32LE(11) === 67108864, 'huge_point_count: point count at byte 11');
+  bigger.writeUInt32LE(1 << 30, 11);
+  const before = decoder.heapInUse();
+  try {
+    decoder.decode(bigger);
+    check(false, 'a stream declaring 2^30 points decodes');
+  } catch (e) {
+    check(e instanceof Error && !(e instanceof WebAssembly.RuntimeError) && /allocate|memory/.test(e.message),
+      `2^30 points: ${e}`);
+  }
+  check(decoder.heapInUse() === before, '2^30 points: memory left allocated');
+} else {
+  console.log('note: testdata/regressions/gltf_expand/draco-sequential-huge-point-count.gltf absent');
+}
 try {
   decoder.decode('not bytes');
   check(false, 'a string is refused');

@@ -27,6 +27,9 @@ function hfdCopy(Type, ptr, bytes) {
 
 // Bytes allocated on the heap (tests check that decode() returns to the same value).
 Module['heapInUse'] = function () { return _hfd_heap_in_use() >>> 0; };
+// Size of the WebAssembly memory. It never shrinks: after a file that declared huge arrays,
+// drop the instance (the worker of GLTFHfdracoExtension.js does) to give the memory back.
+Module['memoryBytes'] = function () { return HEAPU8.length; };
 
 Module['decode'] = function (input) {
   var bytes;
