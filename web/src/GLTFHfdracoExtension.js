@@ -38,31 +38,43 @@ export class HfdracoDecoderPool {
     return this;
   }
 
+  // Starts `count` workers now, so that the decoder module is fetched and compiled before the
+  // first file arrives.
+  preload(count = 1) {
+    while (this.workers.length < Math.min(count, this.workerLimit)) this._spawn();
+    return this;
+  }
+
   _worker() {
-    if (this.workers.length < this.workerLimit) {
-      const worker = new Worker(this.workerUrl, { type: 'module' });
-      const entry = { worker, pending: new Map() };
-      worker.onmessage = (event) => {
-        const { id, error, result } = event.data;
-        const task = entry.pending.get(id);
-        if (!task) return;
-        entry.pending.delete(id);
-        if (error !== undefined) task.reject(new Error(error));
-        else task.resolve(result);
-      };
-      worker.onerror = (event) => {
-        // The worker script itself failed (e.g. the decoder module did not load).
-        event.preventDefault();
-        const message = 'hfdraco decoder worker failed: ' + (event.message || 'could not start the worker');
-        for (const task of entry.pending.values()) task.reject(new Error(message));
-        entry.pending.clear();
-        this.workers.splice(this.workers.indexOf(entry), 1);
-        worker.terminate();
-      };
-      this.workers.push(entry);
-      return entry;
-    }
+    // A new worker while every worker is busy and the limit allows; else the least loaded.
+    const idle = this.workers.find((entry) => entry.pending.size === 0);
+    if (idle) return idle;
+    if (this.workers.length < this.workerLimit) return this._spawn();
     return this.workers.reduce((a, b) => (b.pending.size < a.pending.size ? b : a));
+  }
+
+  _spawn() {
+    const worker = new Worker(this.workerUrl, { type: 'module' });
+    const entry = { worker, pending: new Map() };
+    worker.onmessage = (event) => {
+      const { id, error, result } = event.data;
+      const task = entry.pending.get(id);
+      if (!task) return;
+      entry.pending.delete(id);
+      if (error !== undefined) task.reject(new Error(error));
+      else task.resolve(result);
+    };
+    worker.onerror = (event) => {
+      // The worker script itself failed (e.g. the decoder module did not load).
+      event.preventDefault();
+      const message = 'hfdraco decoder worker failed: ' + (event.message || 'could not start the worker');
+      for (const task of entry.pending.values()) task.reject(new Error(message));
+      entry.pending.clear();
+      this.workers.splice(this.workers.indexOf(entry), 1);
+      worker.terminate();
+    };
+    this.workers.push(entry);
+    return entry;
   }
 
   // `bytes`: Uint8Array or ArrayBuffer. The bytes are copied; the caller keeps its buffer.

@@ -33,7 +33,7 @@ window.addEventListener('resize', () => {
   render();
 });
 
-const pool = new HfdracoDecoderPool();
+const pool = new HfdracoDecoderPool().preload(1);
 // For scripts and tests: the scene, the camera and the loaded model.
 window.hfdracoViewer = { scene, camera, model: null, pool };
 const dracoLoader = new DRACOLoader().setDecoderPath('./node_modules/three/examples/jsm/libs/draco/');
