@@ -6,6 +6,11 @@ target_link_libraries(test_capi PRIVATE hfdraco_c m)
 set_target_properties(test_capi PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON
                                            C_EXTENSIONS OFF)
 hfdraco_target_defaults(test_capi)
+if(HFDRACO_SANITIZE)
+  # The instrumented C++ inside libhfdraco_c.so needs UBSan's C++ runtime, which clang links
+  # into C++ executables only. The test stays C; only its link line is C++'s.
+  set_target_properties(test_capi PROPERTIES LINKER_LANGUAGE CXX)
+endif()
 add_test(NAME CApi COMMAND test_capi)
 set_tests_properties(CApi PROPERTIES TIMEOUT 300)
 
