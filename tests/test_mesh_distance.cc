@@ -208,6 +208,22 @@ TEST(MeshDistance, PointBeyondAnOpenBorderMeasuresToTheBorder) {
   EXPECT_NEAR(mesh.Distance(Vec3(0.37, 0.61, -0.2)), 0.2, 1e-12);  // inside: plane distance
   const hf::MeshClosestPoint corner = mesh.ClosestPoint(Vec3(-1, 2, 1));
   EXPECT_NEAR((corner.point - Vec3(0, 1, 0)).norm(), 0.0, 1e-12);
+  // Beyond the border (edge and corner regions) vs above the inside, interior edges included.
+  EXPECT_TRUE(corner.beyond_border);
+  EXPECT_TRUE(mesh.ClosestPoint(Vec3(1.5, 0.5, 0.2)).beyond_border);
+  EXPECT_TRUE(mesh.ClosestPoint(Vec3(0.4, -0.01, -0.3)).beyond_border);
+  EXPECT_FALSE(mesh.ClosestPoint(Vec3(0.37, 0.61, -0.2)).beyond_border);
+  EXPECT_FALSE(mesh.ClosestPoint(Vec3(0.25, 0.6, 0.1)).beyond_border);  // above an interior edge
+  EXPECT_FALSE(mesh.ClosestPoint(Vec3(0.5, 0.5, 0.1)).beyond_border);   // above an interior vertex
+  EXPECT_FALSE(mesh.ClosestPoint(Vec3(0.6, 0.99, 0.1)).beyond_border);  // above, near the border
+  EXPECT_FALSE(mesh.ClosestPoint(Vec3(0.5, 1.0, 0.1)).beyond_border);   // straight above it
+  EXPECT_FALSE(mesh.ClosestPoint(Vec3(1.0, 1.0, -0.1)).beyond_border);  // below the corner
+  EXPECT_FALSE(mesh.ClosestPoint(Vec3(1.0, 0.3, 0.0)).beyond_border);   // on the border
+  EXPECT_TRUE(mesh.ClosestPoint(Vec3(1.0 + 1e-6, 0.3, 0.2)).beyond_border);  // just past it
+  // A closed mesh has no border.
+  const TriangleMeshDistance cube = BuildOrDie(Cube());
+  for (const Vec3 &q : {Vec3(2, 2, 2), Vec3(0.5, 1.5, 0.5), Vec3(1.2, 0.5, -0.3)})
+    EXPECT_FALSE(cube.ClosestPoint(q).beyond_border) << q.transpose();
 }
 
 TEST(MeshDistance, DegenerateFacesAreSkippedAndBadMeshesRefused) {
@@ -378,6 +394,8 @@ TEST(MeshMetrics, CubeShiftedAlongNormals) {
   const hf::GeometryErrors &e = result.value();
   ASSERT_TRUE(e.has_mesh);
   EXPECT_EQ(e.mesh_faces, 12u);
+  EXPECT_EQ(e.e_mesh_border_points, 0u);  // a closed mesh
+  EXPECT_EQ(e.e_mesh_border_fraction, 0.0);
   EXPECT_NEAR(e.e_mesh_rms, d, 1e-12);
   EXPECT_NEAR(e.e_mesh_max, d, 1e-12);
   EXPECT_EQ(e.e_mesh_sym, std::max(e.e_mesh_rms, e.rms_original_to_decoded));
@@ -423,6 +441,9 @@ TEST(MeshMetrics, OvershootPastAnOpenBorderIsSeen) {
   for (int i = 0; i < 5; ++i) sum += 50 * std::pow(0.02 + 0.02 * i, 2);
   EXPECT_NEAR(e.e_mesh_rms, std::sqrt(sum / decoded.size()), 1e-6);
   EXPECT_GT(e.e_mesh_rms, 10 * e.e_rms);
+  // All of it from the 250 points beyond the border (the others lie on the mesh).
+  EXPECT_EQ(e.e_mesh_border_points, 250u);
+  EXPECT_EQ(e.e_mesh_border_fraction, 1.0);
 }
 
 TEST(MeshMetrics, MeshWithoutFacesFallsBack) {
@@ -499,6 +520,7 @@ TEST(MeshMetricsTool, ReportsMeshErrorForMeshInput) {
   EXPECT_NEAR(JsonValue(json.output, "e_mesh_rms"), 0.002, 1e-7);  // float32 coordinates
   EXPECT_NEAR(JsonValue(json.output, "e_mesh_max"), 0.002, 1e-7);
   EXPECT_EQ(JsonValue(json.output, "mesh_faces"), 3200.0);
+  EXPECT_EQ(JsonValue(json.output, "e_mesh_border_points"), 0.0);  // above the border is not past it
   const double sym = JsonValue(json.output, "e_mesh_sym");
   EXPECT_EQ(sym, std::max(JsonValue(json.output, "e_mesh_rms"),
                           JsonValue(json.output, "rms_original_to_decoded")));

@@ -150,6 +150,8 @@ void PrintJson(const std::string &original_path, const std::string &decoded_path
                 JsonNumber(e.e_mesh_sym_units).c_str());
     std::printf("\"e_mesh_rms_psnr\": %s, \"e_mesh_sym_psnr\": %s, ",
                 JsonNumber(e.e_mesh_rms_psnr).c_str(), JsonNumber(e.e_mesh_sym_psnr).c_str());
+    std::printf("\"e_mesh_border_points\": %zu, \"e_mesh_border_fraction\": %s, ",
+                e.e_mesh_border_points, JsonNumber(e.e_mesh_border_fraction).c_str());
   } else {
     std::printf("\"mesh_note\": %s, ", JsonString(mesh_note).c_str());
   }
@@ -193,6 +195,11 @@ void PrintReport(const std::string &original_path, const std::string &decoded_pa
                 e.e_mesh_rms_units, Db(e.e_mesh_rms_psnr).c_str());
     std::printf("  e_mesh max:                     %.6e  (%.4f units)\n", e.e_mesh_max,
                 e.e_mesh_max_units);
+    std::printf("  beyond open borders: %zu decoded points (%.2f%%), %.1f%% of the squared e_mesh\n",
+                e.e_mesh_border_points,
+                100.0 * static_cast<double>(e.e_mesh_border_points) /
+                    static_cast<double>(e.decoded_points),
+                100.0 * e.e_mesh_border_fraction);
     std::printf("  e_mesh_sym = max(e_mesh rms, d(original -> MLS of decoded)):\n");
     std::printf("                                  %.6e  (%.4f units)  PSNR %s dB\n", e.e_mesh_sym,
                 e.e_mesh_sym_units, Db(e.e_mesh_sym_psnr).c_str());

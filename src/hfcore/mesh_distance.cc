@@ -11,6 +11,9 @@ namespace hf {
 namespace {
 
 constexpr uint32_t kLeafSize = 4;
+// Features of a triangle (closest-point regions, and which of them lie on an open border).
+constexpr uint8_t kEdgeAB = 1, kEdgeAC = 2, kEdgeBC = 4, kVertexA = 8, kVertexB = 16,
+                  kVertexC = 32;
 constexpr uint32_t kParallelBuildMin = 1 << 15;  // smaller subtrees are built on one thread
 constexpr size_t kGrain = 512;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -26,33 +29,35 @@ bool IsFinite(const Vec3 &p) {
 // the edge products. In the face region the squared distance is (ap·n)²/|n|², n = ab × ac,
 // the most accurate form.
 double TriangleMeshDistance::SquaredDistanceToTriangle(const Triangle &t, const Vec3 &p,
-                                                       Vec3 *closest) {
+                                                       Vec3 *closest, uint8_t *feature) {
   const Vec3 ap = p - t.a;
   const double d1 = t.ab.dot(ap), d2 = t.ac.dot(ap);
-  auto at = [&](const Vec3 &q) {
+  // The closest point q, on the feature `bit` (kEdge* / kVertex*, 0 = the face).
+  auto at = [&](const Vec3 &q, uint8_t bit) {
     if (closest) *closest = q;
+    if (feature) *feature = bit;
     return (p - q).squaredNorm();
   };
-  if (d1 <= 0.0 && d2 <= 0.0) return at(t.a);  // vertex a
+  if (d1 <= 0.0 && d2 <= 0.0) return at(t.a, kVertexA);
   const double ab_ab = t.ab.squaredNorm(), ab_ac = t.ab.dot(t.ac);
   const double d3 = d1 - ab_ab, d4 = d2 - ab_ac;  // ab·(p - b), ac·(p - b)
-  if (d3 >= 0.0 && d4 <= d3) return at(Vec3(t.a + t.ab));  // vertex b
+  if (d3 >= 0.0 && d4 <= d3) return at(Vec3(t.a + t.ab), kVertexB);
   const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {  // edge ab
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
     const double v = d1 / (d1 - d3);
-    return at(Vec3(t.a + v * t.ab));
+    return at(Vec3(t.a + v * t.ab), kEdgeAB);
   }
   const double d5 = d1 - ab_ac, d6 = d2 - t.ac.squaredNorm();  // ab·(p - c), ac·(p - c)
-  if (d6 >= 0.0 && d5 <= d6) return at(Vec3(t.a + t.ac));  // vertex c
+  if (d6 >= 0.0 && d5 <= d6) return at(Vec3(t.a + t.ac), kVertexC);
   const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {  // edge ac
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
     const double w = d2 / (d2 - d6);
-    return at(Vec3(t.a + w * t.ac));
+    return at(Vec3(t.a + w * t.ac), kEdgeAC);
   }
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {  // edge bc
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
     const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return at(Vec3(t.a + t.ab + w * (t.ac - t.ab)));
+    return at(Vec3(t.a + t.ab + w * (t.ac - t.ab)), kEdgeBC);
   }
   // Face: va, vb, vc > 0 here for a non-degenerate triangle.
   const Vec3 normal = t.ab.cross(t.ac);
@@ -61,6 +66,7 @@ double TriangleMeshDistance::SquaredDistanceToTriangle(const Triangle &t, const 
     const double inv = 1.0 / (va + vb + vc);
     *closest = t.a + (vb * inv) * t.ab + (vc * inv) * t.ac;
   }
+  if (feature) *feature = 0;
   return along * along / normal.squaredNorm();
 }
 
@@ -109,6 +115,34 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vert
   }
   if (items.empty()) return mesh;
 
+  // Open borders: edges of exactly one usable face, and their vertices. Edge keys sorted with
+  // (face, edge) tags; a key that occurs once is a border edge of that face.
+  std::vector<uint8_t> face_border(faces.size(), 0);
+  std::vector<uint8_t> vertex_border(vertices.size(), 0);
+  {
+    std::vector<std::pair<uint64_t, uint32_t>> edges;  // (min << 32 | max, item * 3 + edge)
+    edges.reserve(3 * items.size());
+    for (uint32_t i = 0; i < items.size(); ++i) {
+      const MeshFace &face = faces[items[i].face];
+      for (int e = 0; e < 3; ++e) {  // edges ab, ac, bc
+        const uint32_t u = face[e == 2 ? 1 : 0], v = face[e == 0 ? 1 : 2];
+        edges.push_back({(uint64_t(std::min(u, v)) << 32) | std::max(u, v), 3 * i + e});
+      }
+    }
+    std::sort(edges.begin(), edges.end());
+    for (size_t i = 0; i < edges.size();) {
+      size_t j = i + 1;
+      while (j < edges.size() && edges[j].first == edges[i].first) ++j;
+      if (j == i + 1) {
+        const uint32_t item = edges[i].second / 3, e = edges[i].second % 3;
+        face_border[items[item].face] |= static_cast<uint8_t>(kEdgeAB << e);
+        vertex_border[edges[i].first >> 32] = 1;
+        vertex_border[edges[i].first & 0xffffffffu] = 1;
+      }
+      i = j;
+    }
+  }
+
   // Hierarchy: split at the median centroid along the longest axis of the centroids' box,
   // boxes bottom-up. Deterministic (nth_element on a total order: coordinate, then index).
   const uint32_t n = static_cast<uint32_t>(items.size());
@@ -128,6 +162,10 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vert
       t.ab = vertices[face[1]] - t.a;
       t.ac = vertices[face[2]] - t.a;
       t.face = item.face;
+      t.border = face_border[item.face];
+      if (vertex_border[face[0]]) t.border |= kVertexA;
+      if (vertex_border[face[1]]) t.border |= kVertexB;
+      if (vertex_border[face[2]]) t.border |= kVertexC;
     }
   });
   return mesh;
@@ -253,7 +291,7 @@ double TriangleMeshDistance::Search(const Vec3 &q, double sq_bound, uint32_t *tr
     const Node &node = nodes_[entry.node];
     if (node.count > 0) {
       for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-        const double d = SquaredDistanceToTriangle(triangles_[i], q, nullptr);
+        const double d = SquaredDistanceToTriangle(triangles_[i], q, nullptr, nullptr);
         if (d < best) {
           best = d;
           *triangle = i;
@@ -291,12 +329,21 @@ MeshClosestPoint TriangleMeshDistance::ClosestPointNear(const Vec3 &q, uint32_t 
   if (triangles_.empty()) return result;
   uint32_t best = *hint < triangles_.size() ? *hint : kNoHint;
   const double bound =
-      best == kNoHint ? kInfinity : SquaredDistanceToTriangle(triangles_[best], q, nullptr);
+      best == kNoHint ? kInfinity
+                      : SquaredDistanceToTriangle(triangles_[best], q, nullptr, nullptr);
   Search(q, bound, &best);
   *hint = best;
   const Triangle &t = triangles_[best];
-  result.sq_distance = SquaredDistanceToTriangle(t, q, &result.point);
+  uint8_t feature = 0;
+  result.sq_distance = SquaredDistanceToTriangle(t, q, &result.point, &feature);
   result.face = t.face;
+  if ((feature & t.border) != 0) {
+    const Vec3 offset = q - result.point;
+    const Vec3 normal = t.ab.cross(t.ac);
+    const double along = offset.dot(normal);
+    const double lateral_sq = offset.squaredNorm() - along * along / normal.squaredNorm();
+    result.beyond_border = lateral_sq > 1e-12 * offset.squaredNorm();  // above rounding noise
+  }
   return result;
 }
 
@@ -314,22 +361,30 @@ PointsToMeshDistance MeasurePointsToMesh(const TriangleMeshDistance &mesh, const
       max_samples == 0 ? 1 : std::max<size_t>(1, (points.size() + max_samples - 1) / max_samples);
   const size_t samples = (points.size() + stride - 1) / stride;
   std::vector<double> sq(samples);
+  std::vector<uint8_t> beyond(samples);
   ParallelForRange(samples, threads, kGrain, [&](size_t begin, size_t end) {
     // Neighbouring points are usually near each other: each query seeds the next.
     uint32_t hint = TriangleMeshDistance::kNoHint;
     for (size_t s = begin; s < end; ++s) {
-      sq[s] = mesh.ClosestPointNear(points[s * stride], &hint).sq_distance;
+      const MeshClosestPoint closest = mesh.ClosestPointNear(points[s * stride], &hint);
+      sq[s] = closest.sq_distance;
+      beyond[s] = closest.beyond_border;
     }
   });
   // Summed in index order: the result does not depend on the thread count.
-  double sum = 0.0, max_sq = 0.0;
+  double sum = 0.0, border_sum = 0.0, max_sq = 0.0;
   for (size_t s = 0; s < samples; ++s) {
     sum += sq[s];
+    if (beyond[s]) {
+      border_sum += sq[s];
+      ++result.border_points;
+    }
     if (sq[s] > max_sq || std::isnan(sq[s])) max_sq = sq[s];  // NaN, once seen, stays
   }
   result.samples = samples;
   result.rms = std::sqrt(sum / static_cast<double>(samples));
   result.max = std::sqrt(max_sq);
+  result.border_fraction = sum > 0.0 ? border_sum / sum : 0.0;
   if (distances) {
     distances->resize(samples);
     for (size_t s = 0; s < samples; ++s) (*distances)[s] = std::sqrt(sq[s]);

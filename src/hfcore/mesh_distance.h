@@ -28,6 +28,11 @@ struct MeshClosestPoint {
   double sq_distance = 0;  // squared distance; +infinity for a mesh without faces
   Vec3 point = Vec3::Zero();
   uint32_t face = 0;  // index into the faces given to Build
+  // The query lies beyond an open border of the mesh (past a hole or a scan border): its
+  // closest point is on an edge of only one usable face, or on a vertex of such an edge, and
+  // the offset to it is not along the normal of the closest face (more than 1e-6 of it lies in
+  // the face's plane; a query straight above or below a border edge is not beyond it).
+  bool beyond_border = false;
 };
 
 // Static, self-contained (copies what it needs: the input may be freed) and immutable after
@@ -68,7 +73,8 @@ class TriangleMeshDistance {
   struct Triangle {
     Vec3 a, ab, ac;  // vertex a and the edges b - a, c - a (the rest is recomputed: less memory
                      // traffic, and faster to build)
-    uint32_t face;  // index into the input faces
+    uint32_t face;   // index into the input faces
+    uint8_t border;  // which edges / vertices lie on an open border (kEdge* | kVertex* bits)
   };
   // Boxes in float, rounded outwards: half the memory traffic, and still a lower bound.
   struct Node {
@@ -81,7 +87,10 @@ class TriangleMeshDistance {
     uint32_t face;
   };
 
-  static double SquaredDistanceToTriangle(const Triangle &t, const Vec3 &p, Vec3 *closest);
+  // `closest` and `feature` (the edge or vertex bit of the closest point, 0 inside the face)
+  // are optional outputs.
+  static double SquaredDistanceToTriangle(const Triangle &t, const Vec3 &p, Vec3 *closest,
+                                          uint8_t *feature);
   // Appends the subtree of items [begin, end) to `nodes` depth first; returns its root index.
   // Below `parallel_depth` levels the two halves are built concurrently and spliced.
   static uint32_t BuildNode(std::vector<Node> &nodes, std::vector<BuildItem> &items,
@@ -101,6 +110,10 @@ struct PointsToMeshDistance {
   size_t samples = 0;  // points measured
   double rms = 0;
   double max = 0;
+  // Points beyond an open border (MeshClosestPoint::beyond_border): past where the surface
+  // ends. border_fraction = their share of the sum of squared distances (0 if that sum is 0).
+  size_t border_points = 0;
+  double border_fraction = 0;
 };
 
 // Measures every point (or, with max_samples > 0, every k-th, k the smallest stride leaving at

@@ -221,6 +221,8 @@ StatusOr<GeometryErrors> ComputeGeometryErrors(const PointList &original, const 
     const double unit = 1e-4 * e.bbox_diagonal;
     e.e_mesh_rms = to_mesh.rms;
     e.e_mesh_max = to_mesh.max;
+    e.e_mesh_border_points = to_mesh.border_points;
+    e.e_mesh_border_fraction = to_mesh.border_fraction;
     e.e_mesh_sym = std::max(e.e_mesh_rms, e.rms_original_to_decoded);
     e.e_mesh_rms_units = e.e_mesh_rms / unit;
     e.e_mesh_max_units = e.e_mesh_max / unit;

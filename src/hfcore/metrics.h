@@ -79,6 +79,10 @@ struct GeometryErrors {
   double e_mesh_rms = 0, e_mesh_max = 0, e_mesh_sym = 0;
   double e_mesh_rms_units = 0, e_mesh_max_units = 0, e_mesh_sym_units = 0;
   double e_mesh_rms_psnr = 0, e_mesh_sym_psnr = 0;
+  // Decoded points beyond an open border of the mesh (their closest point is on a border edge
+  // or vertex: past a hole or a scan border), and their share of the squared e_mesh.
+  size_t e_mesh_border_points = 0;
+  double e_mesh_border_fraction = 0;
 };
 
 // A PSNR of identical inputs (error 0) is reported as +infinity.
