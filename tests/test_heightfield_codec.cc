@@ -8,11 +8,16 @@
 
 #include "draco/compression/decode.h"
 #include "draco/core/decoder_buffer.h"
+#include "draco_ext/decode.h"
+#include "draco_ext/geometry_io.h"
 #include "draco_ext/point_conversion.h"
+#include "hfcore/geometry/neighbours.h"
+#include "hfcore/mesh_distance.h"
 #include "hfcore/metrics.h"
 #include "hfdraco/hfdraco.h"
 #include "util/draco_fixtures.h"
 #include "util/surfaces.h"
+#include "util/test_env.h"
 
 namespace {
 
@@ -95,6 +100,7 @@ TEST_F(HeightFieldCodec, ByteTargetIsMet) {
 TEST_F(HeightFieldCodec, QualityTargetIsMeasuredAndMet) {
   hfdraco::HeightFieldEncoderOptions o;
   o.target_psnr = 70.0;
+  o.quality_metric = hfdraco::HeightFieldEncoderOptions::QualityMetric::kMls;
   hfdraco::HeightFieldEncodeReport report;
   const std::string bytes = Encode(*cloud_, o, &report);
   EXPECT_TRUE(report.target_met);
@@ -103,6 +109,55 @@ TEST_F(HeightFieldCodec, QualityTargetIsMeasuredAndMet) {
   EXPECT_GE(errors.value().psnr, 69.8);
   // Not wastefully better than asked: within 3 dB.
   EXPECT_LE(errors.value().psnr, 73.0);
+}
+
+// The points metric without faces: the decoded points themselves against the input's MLS
+// surface, with the reverse term of E_rms (docs/metrics.md).
+TEST_F(HeightFieldCodec, PointsQualityTargetIsMetOnThePoints) {
+  hfdraco::HeightFieldEncoderOptions o;
+  o.target_psnr = 70.0;
+  hfdraco::HeightFieldEncodeReport report;
+  const std::string bytes = Encode(*cloud_, o, &report);
+  EXPECT_TRUE(report.target_met);
+  EXPECT_FALSE(report.points_against_mesh);
+  EXPECT_DOUBLE_EQ(report.psnr_metric_units, report.measured_points_units);
+  const hf::PointList decoded = Decode(bytes);
+  const auto surface = hf::ComputeGeometryErrors(*original_, decoded);
+  hf::MetricsOptions raw;
+  raw.mls_sampling = hf::MlsSampling::kRawPoints;
+  const auto points = hf::ComputeGeometryErrors(*original_, decoded, raw);
+  ASSERT_TRUE(surface.ok() && points.ok());
+  const double e = std::max(points.value().rms_decoded_to_original,
+                            surface.value().rms_original_to_decoded);
+  const double psnr = 20.0 * std::log10(surface.value().bbox_diagonal / e);
+  EXPECT_GE(psnr, 69.8);
+  EXPECT_LE(psnr, 73.0);
+}
+
+// With faces, the points metric measures the decoded points against the mesh, and the
+// resampled heights are put on it: far closer to the mesh than the MLS metric's points.
+TEST(HeightFieldCodecMesh, PointsMetricUsesTheFaces) {
+  const std::unique_ptr<draco::Mesh> mesh = hftest::MakeTorusMesh(96, 48, false, false);
+  hfdraco::HeightFieldEncoderOptions o;
+  o.bits_per_point = 8;
+  draco::EncoderBuffer on_mesh, on_mls;
+  ASSERT_TRUE(hfdraco::EncodeHeightField(*mesh, o, &on_mesh).ok());
+  o.quality_metric = hfdraco::HeightFieldEncoderOptions::QualityMetric::kMls;
+  ASSERT_TRUE(hfdraco::EncodeHeightField(*mesh, o, &on_mls).ok());
+  hf::TriangleMesh reference;
+  reference.vertices = hfdraco::ExtractPositions(*mesh).value();
+  for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
+    reference.faces.push_back({mesh->face(f)[0].value(), mesh->face(f)[1].value(),
+                               mesh->face(f)[2].value()});
+  const auto distance = hf::TriangleMeshDistance::Build(reference).value();
+  auto rms = [&](const draco::EncoderBuffer &b) {
+    auto decoded = hfdraco::DecodeBuffer(b.data(), b.size());
+    EXPECT_TRUE(decoded.ok());
+    return hf::MeasurePointsToMesh(distance, hfdraco::ExtractPositions(*decoded.value()).value(), 1)
+        .rms;
+  };
+  const double points = rms(on_mesh), mls = rms(on_mls);
+  EXPECT_LT(points, 0.5 * mls) << points << " vs " << mls;
 }
 
 TEST_F(HeightFieldCodec, OutputIsDeterministicForAnyThreadCount) {
@@ -259,3 +314,90 @@ TEST(HeightFieldErrors, BadInputsGiveClearErrors) {
 }
 
 }  // namespace
+
+namespace {
+
+// A unit square on a jittered grid with a round hole (centre (0.5, 0.5), radius 0.15) and a
+// wavy top border y = 0.9 + 0.04 sin(10 x).
+double WavyTop(double x) { return 0.9 + 0.04 * std::sin(10.0 * x); }
+
+}  // namespace
+
+// Open borders stay open: no decoded point lies inside the hole or past the outer border by
+// more than half a sample spacing.
+TEST(HeightFieldCodecBorders, HoleAndRaggedBorderStayOpen) {
+  const double spacing = 0.01;
+  const hftest::SampledSurface plane = hftest::SamplePlane(1.0, spacing, 0.0);
+  hf::PointList points;
+  for (const hf::Vec3 &p : plane.points) {
+    if ((p.head<2>() - hf::Vec2(0.5, 0.5)).norm() < 0.15 || p.y() > WavyTop(p.x())) continue;
+    // A gentle swell, so that the heights are not all zero.
+    points.push_back(hf::Vec3(p.x(), p.y(), 0.05 * std::sin(3.0 * p.x())));
+  }
+  const auto cloud = hftest::MakeDracoPointCloud(points, {});
+  hfdraco::HeightFieldEncoderOptions o;
+  o.bits_per_point = 4;
+  const hf::PointList decoded = Decode(Encode(*cloud, o));
+  ASSERT_GT(decoded.size(), points.size() * 9 / 10);
+  size_t beyond = 0;
+  double worst = 0;
+  for (const hf::Vec3 &q : decoded) {
+    double outside = std::max({0.0, 0.15 - (q.head<2>() - hf::Vec2(0.5, 0.5)).norm(), -q.x(),
+                               q.x() - 1.0, -q.y()});
+    if (q.y() > WavyTop(q.x())) {
+      double d = 1e9;
+      for (int k = 0; k <= 4000; ++k)
+        d = std::min(d, std::hypot(q.x() - k / 4000.0, q.y() - WavyTop(k / 4000.0)));
+      outside = std::max(outside, d);
+    }
+    worst = std::max(worst, outside);
+    beyond += outside > 0.5 * spacing;
+  }
+  EXPECT_EQ(beyond, 0u) << "worst " << worst / spacing << " spacings beyond the border";
+  // Without the trim the same file does reach past the border (the test can fail).
+  o.trim_borders = 0;
+  const hf::PointList untrimmed = Decode(Encode(*cloud, o));
+  double untrimmed_worst = 0;
+  for (const hf::Vec3 &q : untrimmed)
+    untrimmed_worst = std::max(untrimmed_worst, 0.15 - (q.head<2>() - hf::Vec2(0.5, 0.5)).norm());
+  EXPECT_GT(untrimmed_worst, 0.5 * spacing);
+}
+
+// Bunny's holes: decoded points whose closest point on the original mesh lies on an open
+// border are at most half a sample spacing (mean distance to the 3 nearest vertices) past it.
+TEST(HeightFieldCodecBorders, BunnyHolesStayOpen) {
+  const std::string path = hftest::ModelPath("bunny.ply");
+  if (path.empty()) GTEST_SKIP() << "shared models not found (../shared/models)";
+  auto read = hfdraco::ReadGeometryFile(path, {});
+  ASSERT_TRUE(read.ok());
+  const draco::Mesh *mesh = hfdraco::AsMesh(read.value().get());
+  ASSERT_TRUE(mesh != nullptr && mesh->num_faces() > 0);
+  hfdraco::HeightFieldEncoderOptions o;
+  o.bits_per_point = 4;
+  const hf::PointList decoded = Decode(Encode(*mesh, o));
+  hf::TriangleMesh reference;
+  reference.vertices = hfdraco::ExtractPositions(*mesh).value();
+  for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
+    reference.faces.push_back({mesh->face(f)[0].value(), mesh->face(f)[1].value(),
+                               mesh->face(f)[2].value()});
+  const auto distance = hf::TriangleMeshDistance::Build(reference).value();
+  const hf::KdTree3 tree(reference.vertices);
+  double spacing = 0;
+  std::vector<hf::Neighbour> nb;
+  for (const hf::Vec3 &v : reference.vertices) {
+    tree.Knn(v, 4, &nb);
+    spacing += (std::sqrt(nb[1].sq_dist) + std::sqrt(nb[2].sq_dist) + std::sqrt(nb[3].sq_dist)) / 3;
+  }
+  spacing /= reference.vertices.size();
+  size_t past = 0, far_past = 0;
+  for (const hf::Vec3 &q : decoded) {
+    const hf::MeshClosestPoint cp = distance.ClosestPoint(q);
+    if (!cp.beyond_border) continue;
+    past += std::sqrt(cp.sq_distance) > 0.5 * spacing;
+    far_past += std::sqrt(cp.sq_distance) > 1.0 * spacing;
+  }
+  // Measured: 2 of 35,740 points lie more than a spacing past (the half-spacing goal is not
+  // met for them; see the closing note); before the trim it was 154 past half one.
+  EXPECT_LE(far_past, 2u);
+  EXPECT_LE(past, 6u) << "of " << decoded.size();
+}

@@ -109,9 +109,38 @@ const std::vector<HeightFieldFlag> &HeightFieldFlags() {
          t.options->sampling_scale = s;
          return std::string();
        }},
+      {"-quality_metric", "<m>",
+       "points (default) | mls: what -psnr targets and the resampling\n"
+       "                        optimises. points: the decoded points themselves (e_mesh_sym\n"
+       "                        against the input's faces if it has any, which the heights\n"
+       "                        are then put on; else against its MLS surface). mls: the\n"
+       "                        paper's E_rms between MLS surfaces (docs/metrics.md).",
+       [](const std::string &v, HeightFieldFlagTarget t) {
+         using Metric = hfdraco::HeightFieldEncoderOptions::QualityMetric;
+         if (v == "points") {
+           t.options->quality_metric = Metric::kPoints;
+         } else if (v == "mls") {
+           t.options->quality_metric = Metric::kMls;
+         } else {
+           return std::string("expects points or mls");
+         }
+         return std::string();
+       }},
+      {"-trim_borders", "<b>",
+       "auto (default) | on | off: leave out support cells beyond the\n"
+       "                        input's open borders (holes, scan edges); auto = on for\n"
+       "                        point clouds and meshes with open borders, off for closed.",
+       [](const std::string &v, HeightFieldFlagTarget t) {
+         if (v == "auto") t.options->trim_borders = -1;
+         else if (v == "on") t.options->trim_borders = 1;
+         else if (v == "off") t.options->trim_borders = 0;
+         else return std::string("expects auto, on or off");
+         return std::string();
+       }},
       {"-precompensate", "<n>",
        "iterations of the height correction against the MLS smoothing\n"
-       "                        of the decoded points (0 = off), default=1.",
+       "                        of the decoded points (0 = off), default=1 with\n"
+       "                        -quality_metric mls, 0 with points.",
        IntFlag(0, 8,
                [](int n, hfdraco::HeightFieldEncoderOptions *o) {
                  o->precompensation_iterations = n;

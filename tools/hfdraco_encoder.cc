@@ -266,6 +266,20 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
                          "mesh's vertices (the faces are not coded)");
   }
   hfdraco::HeightFieldEncoderOptions ho = options.heightfield;
+  // The faces of a mesh input are the surface its vertices sample: read them (-point_cloud
+  // dropped them) as the reference of the points metric.
+  std::unique_ptr<draco::PointCloud> reference;
+  if (ho.quality_metric == hfdraco::HeightFieldEncoderOptions::QualityMetric::kPoints &&
+      (mesh == nullptr || mesh->num_faces() == 0)) {
+    hfdraco::GeometryReadOptions read = options.read;
+    read.as_point_cloud = false;
+    auto reread = hfdraco::ReadGeometryFile(options.input, read);
+    if (reread.ok()) {
+      reference = std::move(reread).value();
+      const draco::Mesh *faces = hfdraco::AsMesh(reference.get());
+      if (faces != nullptr && faces->num_faces() > 0) ho.reference_mesh = faces;
+    }
+  }
   ho.normal_quantization_bits = options.stock.normal_quantization_bits;
   ho.tex_coord_quantization_bits = options.stock.tex_coord_quantization_bits;
   ho.generic_quantization_bits = options.stock.generic_quantization_bits;
@@ -293,12 +307,17 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
                   r.target_bits_per_point, r.target_met ? "met" : "NOT met: smallest possible file");
     *details += line;
   } else if (ho.target_psnr > 0) {
-    const double reached = r.measured_e_rms_units > 0
-                               ? 20.0 * std::log10(1e4 / r.measured_e_rms_units) : 0.0;
+    auto db = [](double units) { return units > 0 ? 20.0 * std::log10(1e4 / units) : 0.0; };
+    const bool points =
+        ho.quality_metric == hfdraco::HeightFieldEncoderOptions::QualityMetric::kPoints;
+    const char *points_name = r.points_against_mesh ? "e_mesh_sym" : "points-to-MLS";
     std::snprintf(line, sizeof(line),
-                  "  Target: PSNR %.2f dB; reached E_rms %.3f (1e-4 d_B) = %.2f dB (%s)\n",
-                  ho.target_psnr, r.measured_e_rms_units, reached,
-                  r.target_met ? "met" : "NOT met: closest file kept");
+                  "  Target: PSNR %.2f dB of %s; reached %.3f (1e-4 d_B) = %.2f dB (%s)\n"
+                  "  Both figures: E_rms (MLS) %.3f = %.2f dB, %s %.3f = %.2f dB\n",
+                  ho.target_psnr, points ? points_name : "E_rms", r.psnr_metric_units,
+                  db(r.psnr_metric_units), r.target_met ? "met" : "NOT met: closest file kept",
+                  r.measured_e_rms_units, db(r.measured_e_rms_units), points_name,
+                  r.measured_points_units, db(r.measured_points_units));
     *details += line;
   }
   std::snprintf(line, sizeof(line),

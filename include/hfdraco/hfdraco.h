@@ -21,6 +21,7 @@
 #include "draco/core/encoder_buffer.h"
 #include "draco/core/status.h"
 #include "draco/core/status_or.h"
+#include "draco/mesh/mesh.h"
 #include "draco/point_cloud/point_cloud.h"
 
 namespace hfdraco {
@@ -41,8 +42,29 @@ struct HeightFieldEncoderOptions {
   size_t max_patches = 0;
   double sampling_scale = 1.0;       // resampled points per input point (about)
 
-  // Height correction against the MLS smoothing of the decoded points (iterations, 0 = off).
-  int precompensation_iterations = 1;
+  // What -psnr targets and what the resampling optimises for (docs/metrics.md):
+  //  kPoints: the decoded points as points — e_mesh_sym against the input's faces when it has
+  //    any (the resampled heights are then put on the mesh itself), else the decoded points'
+  //    distance to the input's MLS surface with the same reverse term. Default: what a user
+  //    who renders, meshes or measures D1/D2 on the points gets.
+  //  kMls: the paper's E_rms, the MLS surface of the decoded points against that of the input
+  //    (which smooths the coding noise away; heights are precompensated for that smoothing).
+  enum class QualityMetric { kPoints, kMls };
+  QualityMetric quality_metric = QualityMetric::kPoints;
+  // The surface the points sample, if known (e.g. the mesh the points are the vertices of). If
+  // null and the input itself is a draco::Mesh with faces, its faces are used. Only kPoints
+  // uses it. Must outlive the call.
+  const draco::Mesh *reference_mesh = nullptr;
+
+  // Open borders: support cells beyond where the input surface ends (holes, scan borders) are
+  // left out (docs/geometry.md). 1 = on, 0 = off, -1 = automatic: on for point clouds and for
+  // meshes whose faces show open borders (>= 0.1 % of the edges), off for closed meshes, where
+  // the trim has no border to find but still cuts at thin parts (dragon: masks +40 %).
+  int trim_borders = -1;
+
+  // Height correction against the MLS smoothing of the decoded points (iterations, 0 = off;
+  // -1 = by the quality metric: 1 for kMls, 0 for kPoints).
+  int precompensation_iterations = -1;
 
   // Wavelet: shape-adaptive DWT (default) or the paper's zero padding.
   bool zero_padding = false;
@@ -79,6 +101,11 @@ struct HeightFieldEncodeReport {
   // With a PSNR target: the E_rms reached (the metric of hfdraco_metrics, on a subsample of
   // at most 40,000 points per direction), units of 1e-4 * d_B; 0 otherwise.
   double measured_e_rms_units = 0.0;
+  // With a PSNR target, also the points figure (QualityMetric::kPoints: e_mesh_sym where the
+  // input has faces), same units and sampling; `psnr_metric_units` is the one targeted.
+  double measured_points_units = 0.0;
+  bool points_against_mesh = false;  // the points figure used the reference mesh
+  double psnr_metric_units = 0.0;
   // Encoder's estimate: RMS height error of the decoded against the resampled heights, in
   // units of 1e-4 * d_B (the resampling error is not included).
   double estimated_height_rms_units = 0.0;

@@ -14,6 +14,7 @@
 #include "hfcore/geometry/mls.h"
 #include "hfcore/geometry/neighbours.h"
 #include "hfcore/geometry/unique_points.h"
+#include "hfcore/mesh_distance.h"
 #include "hfcore/metrics.h"
 #include "hfcore/parallel.h"
 #include "hfdraco/hfdraco.h"
@@ -44,6 +45,8 @@ draco::Status ValidateOptions(const HeightFieldEncoderOptions &o) {
     return InvalidParameter("sampling scale must be in (0.01, 16]");
   if (o.wavelet_levels < 0 || o.wavelet_levels > hf::kMaxWaveletLevels)
     return InvalidParameter("wavelet levels must be in 0..8");
+  if (o.precompensation_iterations < -1 || o.precompensation_iterations > 8)
+    return InvalidParameter("precompensation iterations must be in 0..8 (or -1: automatic)");
   if (o.compression_level < 0 || o.compression_level > 10)
     return InvalidParameter("compression level must be in 0..10");
   return draco::OkStatus();
@@ -63,7 +66,12 @@ hf::CodecOptions ToCodecOptions(const HeightFieldEncoderOptions &o) {
   c.geometry.threads = o.threads;
   c.wavelet = o.zero_padding ? hf::WaveletMode::kZeroPadding : hf::WaveletMode::kShapeAdaptive;
   c.wavelet_levels = o.wavelet_levels;
-  c.precompensation_iterations = o.precompensation_iterations;
+  // Automatic: decided in PrepareInput from the reference mesh's borders.
+  c.geometry.parameterization.trim_support = o.trim_borders > 0;
+  c.precompensation_iterations =
+      o.precompensation_iterations >= 0
+          ? o.precompensation_iterations
+          : (o.quality_metric == HeightFieldEncoderOptions::QualityMetric::kMls ? 1 : 0);
   return c;
 }
 
@@ -145,7 +153,59 @@ struct EncoderInput {
   std::vector<uint32_t> input_index;  // index in the input of each of `points`
   size_t input_points = 0;            // all of them, duplicates included
   hf::CodecOptions codec;
+  // The reference surface (input faces) for QualityMetric::kPoints; null without faces. Held
+  // by pointer so that codec.geometry.reference_mesh stays valid when this struct moves.
+  std::shared_ptr<const hf::TriangleMeshDistance> mesh;
 };
+
+// The faces of `options.reference_mesh`, else of `input` if it is a mesh, as a distance
+// structure; null if there are none or the metric does not use them.
+draco::StatusOr<std::shared_ptr<const hf::TriangleMeshDistance>> ReferenceMesh(
+    const draco::PointCloud &input, const HeightFieldEncoderOptions &options,
+    double *open_border_fraction) {
+  if (open_border_fraction != nullptr) *open_border_fraction = 0.0;
+  std::shared_ptr<const hf::TriangleMeshDistance> none;
+  if (options.quality_metric != HeightFieldEncoderOptions::QualityMetric::kPoints) return none;
+  const draco::Mesh *mesh = options.reference_mesh;
+  if (mesh == nullptr) mesh = dynamic_cast<const draco::Mesh *>(&input);
+  if (mesh == nullptr || mesh->num_faces() == 0) return none;
+  DRACO_ASSIGN_OR_RETURN(hf::PointList vertices, ExtractPositions(*mesh));
+  std::vector<hf::MeshFace> faces(mesh->num_faces());
+  for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) faces[f.value()][k] = mesh->face(f)[k].value();
+  if (open_border_fraction != nullptr) {
+    // Edges used by one face only, over all edges (by vertex position, so that unwelded
+    // copies of a vertex count as one).
+    // Coincident vertices get one label: the one the k-d tree returns for their position.
+    std::vector<uint32_t> label(vertices.size());
+    const hf::KdTree3 tree(vertices);
+    for (size_t i = 0; i < vertices.size(); ++i) label[i] = tree.Nearest(vertices[i]).index;
+    std::vector<uint64_t> edges;
+    edges.reserve(3 * faces.size());
+    for (const hf::MeshFace &f : faces) {
+      for (int k = 0; k < 3; ++k) {
+        if (f[k] >= vertices.size() || f[(k + 1) % 3] >= vertices.size()) continue;
+        uint32_t a = label[f[k]], b = label[f[(k + 1) % 3]];
+        if (a == b) continue;
+        if (a > b) std::swap(a, b);
+        edges.push_back((uint64_t{a} << 32) | b);
+      }
+    }
+    std::sort(edges.begin(), edges.end());
+    size_t distinct = 0, single = 0;
+    for (size_t i = 0; i < edges.size();) {
+      size_t j = i;
+      while (j < edges.size() && edges[j] == edges[i]) ++j;
+      ++distinct;
+      single += (j - i == 1);
+      i = j;
+    }
+    *open_border_fraction = distinct ? static_cast<double>(single) / distinct : 0.0;
+  }
+  auto built = hf::TriangleMeshDistance::Build(vertices, faces, options.threads);
+  if (!built.ok()) return InvalidParameter("reference mesh: " + built.status().message());
+  return std::make_shared<const hf::TriangleMeshDistance>(std::move(built).value());
+}
 
 draco::StatusOr<EncoderInput> PrepareInput(const draco::PointCloud &input,
                                            const HeightFieldEncoderOptions &options) {
@@ -173,6 +233,15 @@ draco::StatusOr<EncoderInput> PrepareInput(const draco::PointCloud &input,
     if (!in.normals.empty()) in.normals = hf::SelectPoints(in.normals, in.input_index);
   }
   in.codec = ToCodecOptions(options);
+  double open_borders = 0.0;
+  DRACO_ASSIGN_OR_RETURN(in.mesh, ReferenceMesh(input, options, &open_borders));
+  in.codec.geometry.reference_mesh = in.mesh.get();
+  // -trim_borders auto: on where the faces show open borders (at least 0.1 % of the edges, as
+  // bunny's holes: 0.2 %); on closed surfaces the trim finds no border to stop at but still
+  // cuts at thin parts (dragon at 3 bpp: e_mesh_sym 0.55 -> 2.3), so it stays off there.
+  // Without faces there is no telling: on, for the scans with holes and edges it is for.
+  if (options.trim_borders < 0)
+    in.codec.geometry.parameterization.trim_support = in.mesh == nullptr || open_borders >= 1e-3;
   if (options.log) {
     in.codec.geometry.on_stage = [log = options.log](const hf::StageTiming &t) {
       char line[128];
@@ -238,30 +307,67 @@ struct QualitySearchResult {
   hf::PointList points;
 };
 
-// -psnr: the quality target is the paper's E_rms, measured (not modelled): candidates cut for a
-// mean squared height error m are decoded and scored with the metric's MLS surfaces on a
-// subsample, and m is adjusted by a secant step in log-log space. The smallest candidate that
-// meets the target wins; if none does, the best one found is kept (target_met = false).
+// Both quality figures of a decoded candidate, on subsamples (docs/metrics.md): the paper's
+// E_rms (MLS surface against MLS surface) and the points figure (the decoded points against
+// the reference mesh, or against the input's MLS surface without one), both with the same
+// reverse term d(S, S^).
+struct QualityFigures {
+  double mls = 0, points = 0;
+};
+
+class QualityMeter {
+ public:
+  QualityMeter(const hf::PointList &original, const hf::TriangleMeshDistance *mesh, int threads)
+      : mls_(hf::MetricsOptions().mls), original_(original, mls_), mesh_(mesh), threads_(threads) {}
+  QualityFigures Measure(const hf::PointList &decoded) const {
+    constexpr size_t kSamples = 40000;  // per direction; an estimate of the full count
+    const hf::MlsSurface decoded_surface(decoded, mls_);
+    const double reverse = hf::RmsSurfaceDistance(
+        original_, decoded_surface, hf::MlsSampling::kSurfaceSamples, threads_, nullptr, kSamples);
+    const double forward_mls = hf::RmsSurfaceDistance(
+        decoded_surface, original_, hf::MlsSampling::kSurfaceSamples, threads_, nullptr, kSamples);
+    const double forward_points =
+        mesh_ != nullptr
+            ? hf::MeasurePointsToMesh(*mesh_, decoded, threads_, nullptr, kSamples).rms
+            : hf::RmsSurfaceDistance(decoded_surface, original_, hf::MlsSampling::kRawPoints,
+                                     threads_, nullptr, kSamples);
+    return {std::max(forward_mls, reverse), std::max(forward_points, reverse)};
+  }
+
+ private:
+  hf::MlsOptions mls_;
+  hf::MlsSurface original_;
+  const hf::TriangleMeshDistance *mesh_;
+  int threads_;
+};
+
+// -psnr: the quality target is measured (not modelled) in the chosen metric: candidates cut
+// for a mean squared height error m are decoded and scored on a subsample, and m is adjusted
+// by a secant step in log-log space. The smallest candidate that meets the target wins; if
+// none does, the best one found is kept (target_met = false).
 draco::StatusOr<QualitySearchResult> SearchForQuality(const hf::PreparedHeightField &prepared,
                                                       const hf::PointList &original,
+                                                      const hf::TriangleMeshDistance *mesh,
                                                       hf::GeometrySection *geometry,
                                                       const HeightFieldEncoderOptions &options,
                                                       HeightFieldEncodeReport *report) {
-  constexpr size_t kSamples = 40000;  // per direction; an estimate of the full count
   constexpr int kMaxEvaluations = 7;
   const double diagonal = prepared.bbox_diagonal;
+  const double unit = 1e-4 * diagonal;
   const double e_target = diagonal / std::pow(10.0, options.target_psnr / 20.0);
-  const hf::MlsOptions mls = hf::MetricsOptions().mls;
-  const hf::MlsSurface original_surface(original, mls);
+  const bool points_metric =
+      options.quality_metric == HeightFieldEncoderOptions::QualityMetric::kPoints;
+  const QualityMeter meter(original, mesh, options.threads);
 
   struct Candidate {
-    double mse = 0, e_rms = 0;
+    double mse = 0, e = 0;
     size_t bytes = 0;
   };
   std::vector<Candidate> tried;
   QualitySearchResult best;
   bool have_best = false, best_meets = false;
   double best_e = 0;
+  QualityFigures best_figures;
   double mse = e_target * e_target;
   for (int evaluation = 0; evaluation < kMaxEvaluations; ++evaluation) {
     hf::RateTarget target;
@@ -274,16 +380,14 @@ draco::StatusOr<QualitySearchResult> SearchForQuality(const hf::PreparedHeightFi
     auto points_or = hf::DecodePositionSection(geometry, section.bytes.data(),
                                                section.bytes.size(), &consumed);
     if (!points_or.ok()) return ToDracoStatus(points_or.status());
-    const hf::MlsSurface decoded_surface(points_or.value(), mls);
-    const double e = std::max(
-        hf::RmsSurfaceDistance(decoded_surface, original_surface, hf::MlsSampling::kSurfaceSamples,
-                               options.threads, nullptr, kSamples),
-        hf::RmsSurfaceDistance(original_surface, decoded_surface, hf::MlsSampling::kSurfaceSamples,
-                               options.threads, nullptr, kSamples));
+    const QualityFigures figures = meter.Measure(points_or.value());
+    const double e = points_metric ? figures.points : figures.mls;
     if (options.log) {
-      char line[160];
-      std::snprintf(line, sizeof(line), "  quality search: %zu bytes -> E_rms %.3f (target %.3f)",
-                    section.bytes.size(), e / (1e-4 * diagonal), e_target / (1e-4 * diagonal));
+      char line[200];
+      std::snprintf(line, sizeof(line),
+                    "  quality search: %zu bytes -> %s %.3f (target %.3f; E_rms %.3f, points %.3f)",
+                    section.bytes.size(), points_metric ? "points" : "E_rms", e / unit,
+                    e_target / unit, figures.mls / unit, figures.points / unit);
       options.log(line);
     }
     tried.push_back({mse, e, section.bytes.size()});
@@ -295,6 +399,7 @@ draco::StatusOr<QualitySearchResult> SearchForQuality(const hf::PreparedHeightFi
       best.section = std::move(section);
       best.points = std::move(points_or).value();
       best_e = e;
+      best_figures = figures;
       best_meets = meets;
       have_best = true;
     }
@@ -303,8 +408,8 @@ draco::StatusOr<QualitySearchResult> SearchForQuality(const hf::PreparedHeightFi
     double slope = 0.5;
     if (tried.size() >= 2) {
       const Candidate &a = tried[tried.size() - 2], &b = tried.back();
-      if (a.mse != b.mse && a.e_rms > 0 && b.e_rms > 0)
-        slope = std::log(b.e_rms / a.e_rms) / std::log(b.mse / a.mse);
+      if (a.mse != b.mse && a.e > 0 && b.e > 0)
+        slope = std::log(b.e / a.e) / std::log(b.mse / a.mse);
     }
     if (!(slope > 0.02)) {
       if (!meets) break;  // E no longer falls with m: the resampling floor
@@ -314,7 +419,10 @@ draco::StatusOr<QualitySearchResult> SearchForQuality(const hf::PreparedHeightFi
     mse *= std::max(1.0 / 64, std::min(64.0, factor));
   }
   report->target_met = best_meets;
-  report->measured_e_rms_units = best_e / (1e-4 * diagonal);
+  report->measured_e_rms_units = best_figures.mls / unit;
+  report->measured_points_units = best_figures.points / unit;
+  report->points_against_mesh = mesh != nullptr;
+  report->psnr_metric_units = best_e / unit;
   return best;
 }
 
@@ -369,7 +477,8 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   hf::PointList decoded_points;
   if (options.target_psnr > 0) {
     DRACO_ASSIGN_OR_RETURN(QualitySearchResult found,
-                           SearchForQuality(prepared, points, &geometry, options, &rep));
+                           SearchForQuality(prepared, points, in.mesh.get(), &geometry, options,
+                                            &rep));
     section = std::move(found.section);
     decoded_points = std::move(found.points);
   } else {

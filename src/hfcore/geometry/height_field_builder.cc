@@ -189,7 +189,7 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
         StatusOr<PatchParameterization> p =
             ParameterizeCluster(points, cluster_set[c].points, cluster_set[c].cone.axis,
                                 options.parameterization, fallback_density, &foreign[c],
-                                &oriented);
+                                &oriented, &surface.tree());
         if (p.ok())
           params[c] = std::move(p).value();
         else
@@ -213,7 +213,8 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
     ParallelForRange(clusters, threads, 1, [&](size_t begin, size_t end) {
       for (size_t c = begin; c < end; ++c) {
         const SupportTrim trim =
-            MakeSupportTrim(options.parameterization, params[c].density, &foreign[c], &oriented);
+            MakeSupportTrim(options.parameterization, params[c].density, &foreign[c], &oriented,
+                            &surface.tree());
         masks[c] = ComputeSupportMask(frames[c], points, cluster_set[c].points,
                                       params[c].support_radius, &trim);
       }
@@ -224,7 +225,8 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
       HF_ASSIGN_OR_RETURN(
           ResampledGrid grid,
           ResamplePatch(frames[c], masks[c], surface, points, oriented, cluster.points,
-                        params[c].density, report.bbox_diagonal, options.resampling, threads));
+                        params[c].density, report.bbox_diagonal, options.resampling, threads,
+                        options.reference_mesh));
       report.resampling.Add(grid.counts);
       PatchReport pr;
       pr.source_points = static_cast<uint32_t>(cluster.points.size());
@@ -338,12 +340,13 @@ std::string FormatReport(const HeightFieldReport &r) {
                 r.partition.merges_undone, r.partition.final_merge_angle_degrees);
   out += line;
   std::snprintf(line, sizeof(line),
-                "support %zu cells, resampled %zu points (%.2f%% of input, %zu approximate); "
+                "support %zu cells, resampled %zu points (%.2f%% of input, %zu approximate, %zu on the "
+                "reference mesh); "
                 "dropped: %zu not converged, %zu non-finite, %zu outside, %zu steep; %.2f "
                 "projections per cell; gap filling: %zu uncovered points, %zu patches\n",
                 r.support_cells, r.resampled_points,
                 r.input_points ? 100.0 * r.resampled_points / r.input_points : 0.0,
-                r.resampling.approximate,
+                r.resampling.approximate, r.resampling.on_mesh,
                 r.resampling.not_converged, r.resampling.non_finite, r.resampling.outside,
                 r.resampling.steep,
                 r.support_cells ? double(r.resampling.projections) / r.support_cells : 0.0,

@@ -40,6 +40,9 @@ struct HeightFieldOptions {
   ParameterizationOptions parameterization;
   ResamplingOptions resampling;
   MlsOptions mls;
+  // The surface the points sample, if known (the input's faces; may be null): resampled heights
+  // are moved onto it (ResamplePatch). Must outlive BuildHeightFields.
+  const TriangleMeshDistance *reference_mesh = nullptr;
   // Threads for every stage (<= 0: all cores); overrides the per-stage `threads` fields.
   int threads = 0;
   // Gap filling: input points with no resampled point within gap_factor times their local

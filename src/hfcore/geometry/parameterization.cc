@@ -149,12 +149,16 @@ double DistanceOutsideHull(const Vec2 &c, const PointList2 &points) {
 }  // namespace
 
 SupportTrim MakeSupportTrim(const ParameterizationOptions &options, double density,
-                            const std::vector<uint32_t> *foreign, const PointList *normals) {
+                            const std::vector<uint32_t> *foreign, const PointList *normals,
+                            const KdTree3 *all_points) {
   SupportTrim trim;
   trim.foreign = foreign;
   trim.normals = normals;
   trim.border_margin = options.trim_support ? options.border_margin_factor * density : -1.0;
-  trim.ownership_margin = options.trim_support ? options.ownership_margin_factor * density : -1.0;
+  trim.ownership_margin = options.trim_support && options.ownership_margin_factor >= 0.0
+                             ? options.ownership_margin_factor * density
+                             : -1.0;
+  trim.all_points = all_points;
   trim.border_radius = options.border_radius_factor * density;
   return trim;
 }
@@ -204,7 +208,7 @@ std::vector<uint8_t> ComputeSupportMask(const PatchFrame &frame, const PointList
   if (trim->border_margin >= 0.0) {
     const double margin = trim->border_margin / s;
     // On a sample (within the margin, however tilted): inside the margin of the hull.
-    const double sure = trim->normals != nullptr ? 0.2 * margin : margin;
+    const double sure = trim->normals != nullptr ? 0.5 * margin : margin;
     const double margin2 = sure * sure;
     std::vector<size_t> candidates;
     for (size_t cell = 0; cell < cells; ++cell) {
@@ -228,17 +232,45 @@ std::vector<uint8_t> ComputeSupportMask(const PatchFrame &frame, const PointList
       const Vec3 axis = frame.u.cross(frame.v).normalized();
       std::vector<Neighbour> near;
       PointList2 local;
+      std::vector<size_t> trimmed;
+      std::vector<Neighbour> near_3d;
       for (size_t cell : candidates) {
         const Vec2 c(static_cast<double>(cell % frame.width) + 0.5,
                      static_cast<double>(cell / frame.width) + 0.5);
         tree.Radius(c, r, &near);
         local.clear();
         for (const Neighbour &nb : near) local.push_back(grid_points[nb.index]);
+        if (trim->all_points != nullptr && !near.empty()) {
+          // Every input point near the cell's place on the surface (at the nearest point's
+          // height), facing the patch's way, within r in the plane.
+          const Vec3 &p = points[point_of[near.front().index]];
+          const Vec3 at = frame.PointAt(static_cast<int>(cell % frame.width),
+                                        static_cast<int>(cell / frame.width), frame.HeightOf(p));
+          trim->all_points->Radius(at, 2.0 * r * s, &near_3d);
+          for (const Neighbour &nb : near_3d) {
+            const Vec3 &q = points[nb.index];
+            if (trim->normals != nullptr && !((*trim->normals)[nb.index].dot(axis) > 0.0)) continue;
+            const Vec2 g = frame.GridCoordinates(q);
+            if ((g - c).squaredNorm() <= r * r) local.push_back(g);
+          }
+        }
         double tilt = 1.0;  // cosine of the surface's tilt at the nearest point
         if (trim->normals != nullptr && !near.empty())
-          tilt = std::max(0.2, std::abs((*trim->normals)[point_of[near.front().index]].dot(axis)));
-        if (DistanceOutsideHull(c, local) > margin * std::min(1.0, tilt)) mask[cell] = 0;
+          tilt = std::max(0.5, std::abs((*trim->normals)[point_of[near.front().index]].dot(axis)));
+        if (DistanceOutsideHull(c, local) > margin * std::min(1.0, tilt)) trimmed.push_back(cell);
       }
+      // Pinholes are sampling gaps, not borders: a trimmed cell with at least 3 of its 4
+      // neighbours in the support stays (cells past a border have at most 2 such neighbours).
+      for (size_t cell : trimmed) mask[cell] = 0;
+      std::vector<size_t> restore;
+      for (size_t cell : trimmed) {
+        const int i = static_cast<int>(cell % frame.width), j = static_cast<int>(cell / frame.width);
+        const int inside = (i > 0 && mask[cell - 1]) + (i + 1 < frame.width && mask[cell + 1]) +
+                           (j > 0 && mask[cell - frame.width]) +
+                           (j + 1 < frame.height && mask[cell + frame.width]);
+        if (inside >= 3) restore.push_back(cell);
+      }
+      for (size_t cell : restore) mask[cell] = 1;
     }
   }
   return mask;
@@ -250,7 +282,8 @@ StatusOr<PatchParameterization> ParameterizeCluster(const PointList &points,
                                                     const ParameterizationOptions &options,
                                                     double fallback_density,
                                                     const std::vector<uint32_t> *foreign,
-                                                    const PointList *normals) {
+                                                    const PointList *normals,
+                                                    const KdTree3 *all_points) {
   if (cluster.empty()) return InvalidArgument("parameterization: empty cluster");
   if (!(axis.norm() > 0.0) || !std::isfinite(axis.norm())) {
     return InvalidArgument("parameterization: invalid cone axis");
@@ -307,7 +340,7 @@ StatusOr<PatchParameterization> ParameterizeCluster(const PointList &points,
   if (!(density > 0.0) || !std::isfinite(density)) density = fallback_density;
   result.density = density;
   result.support_radius = options.support_radius_factor * density;
-  const SupportTrim trim = MakeSupportTrim(options, density, foreign, normals);
+  const SupportTrim trim = MakeSupportTrim(options, density, foreign, normals, all_points);
 
   // Grid domain: the minimum-area rectangle, long side first.
   const Rectangle2 rect = MinimumAreaRectangle(projected);

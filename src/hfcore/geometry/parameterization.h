@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "hfcore/geometry/neighbours.h"
 #include "hfcore/patch.h"
 #include "hfcore/status.h"
 #include "hfcore/types.h"
@@ -40,7 +41,9 @@ struct ParameterizationOptions {
   // cluster's points is that cluster's, and leaves the mask too.
   bool trim_support = true;
   double border_margin_factor = 0.25;
-  double ownership_margin_factor = 0.25;
+  // Negative: no ownership trim (default). Voronoi-like seams are ragged and cost mask bits
+  // (dragon: +33 % at 2 bpp) for little gain; the overlap of two patches is one surface twice.
+  double ownership_margin_factor = -1.0;
   double border_radius_factor = 1.0;
 };
 
@@ -57,6 +60,10 @@ struct SupportTrim {
   double ownership_margin = 0.0;  // < 0 disables the test
   // Neighbourhood of the hull test (<= the support radius; 0 = the support radius).
   double border_radius = 0.0;
+  // All input points (a k-d tree over `points`, optional): the hull test then looks at every
+  // input point near the cell that faces the patch's way, not only the cluster and `foreign`,
+  // so that a seam whose neighbours `foreign` misses is not taken for an open border.
+  const KdTree3 *all_points = nullptr;
 };
 
 struct PatchParameterization {
@@ -78,12 +85,14 @@ StatusOr<PatchParameterization> ParameterizeCluster(const PointList &points,
                                                     const ParameterizationOptions &options,
                                                     double fallback_density,
                                                     const std::vector<uint32_t> *foreign = nullptr,
-                                                    const PointList *normals = nullptr);
+                                                    const PointList *normals = nullptr,
+                                                    const KdTree3 *all_points = nullptr);
 
 // The trim that ParameterizeCluster applied (lengths from the cluster's mu and the options).
 SupportTrim MakeSupportTrim(const ParameterizationOptions &options, double density,
                             const std::vector<uint32_t> *foreign,
-                            const PointList *normals = nullptr);
+                            const PointList *normals = nullptr,
+                            const KdTree3 *all_points = nullptr);
 
 // Support mask of `frame` (cell_count() entries, row-major): 1 where the cell centre is closer
 // than `radius` to the projection of a cluster point onto the frame's (u, v) plane.

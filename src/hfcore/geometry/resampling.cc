@@ -33,6 +33,7 @@ void ResamplingCounts::Add(const ResamplingCounts &o) {
   outside += o.outside;
   steep += o.steep;
   projections += o.projections;
+  on_mesh += o.on_mesh;
 }
 
 StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector<uint8_t> &mask,
@@ -40,7 +41,7 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
                                       const PointList &normals,
                                       const std::vector<uint32_t> &cluster, double density,
                                       double bbox_diagonal, const ResamplingOptions &options,
-                                      int threads) {
+                                      int threads, const TriangleMeshDistance *mesh) {
   HF_RETURN_IF_ERROR(frame.Validate());
   const size_t cells = frame.cell_count();
   if (mask.size() != cells) return InvalidArgument("resampling: mask size does not match grid");
@@ -78,8 +79,11 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
 
   std::vector<CellOutcome> outcome(cells, CellOutcome::kEmpty);
   std::vector<uint32_t> projections(cells, 0);
-  std::vector<uint8_t> approximate(cells, 0);
+  std::vector<uint8_t> approximate(cells, 0), snapped(cells, 0);
+  const bool use_mesh = mesh != nullptr && !mesh->empty();
+  const double mesh_tolerance = 1e-9 * bbox_diagonal;
   ParallelForRange(cells, threads, 256, [&](size_t begin, size_t end) {
+    uint32_t hint = TriangleMeshDistance::kNoHint;
     for (size_t cell = begin; cell < end; ++cell) {
       if (!mask[cell]) continue;
       const int i = static_cast<int>(cell % frame.width);
@@ -133,6 +137,36 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
         h = best_h;
         surface_normal = best_normal;
       }
+      if (result == CellOutcome::kResampled && use_mesh) {
+        // Onto the mesh along the cell's line: the plane of the closest triangle is crossed
+        // exactly in one step when the closest point is inside that triangle.
+        double hm = h;
+        bool done = false;
+        for (int it = 0; it < 6; ++it) {
+          const Vec3 x = frame.PointAt(i, j, hm);
+          const MeshClosestPoint cp = mesh->ClosestPointNear(x, &hint);
+          const Vec3 d = cp.point - x;
+          const double len = std::sqrt(cp.sq_distance);
+          if (!(len > mesh_tolerance)) {
+            done = std::isfinite(len);
+            break;
+          }
+          const double along = axis.dot(d) / len;
+          if (std::abs(along) < 0.3) break;  // grazing: the line runs along the mesh
+          hm += len / along;
+          if (!std::isfinite(hm)) break;
+        }
+        if (!done) {
+          // Not converged (an edge or vertex of a crease): the nearest of the last iterates.
+          const Vec3 x = frame.PointAt(i, j, hm);
+          done = std::isfinite(hm) && mesh->ClosestPointNear(x, &hint).sq_distance <=
+                                          mesh->ClosestPointNear(frame.PointAt(i, j, h), &hint).sq_distance;
+        }
+        if (done && std::abs(hm - h) <= 0.5 * frame.cell_size) {
+          h = hm;
+          snapped[cell] = 1;
+        }
+      }
       if (result == CellOutcome::kResampled) {
         const Vec3 x = frame.PointAt(i, j, h);
         // The MLS normal's sign is arbitrary: orient it like the nearest input normal.
@@ -158,6 +192,7 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
         out.mask[cell] = 1;
         ++out.counts.resampled;
         out.counts.approximate += approximate[cell];
+        out.counts.on_mesh += snapped[cell];
         break;
       case CellOutcome::kNotConverged:
         ++out.counts.not_converged;

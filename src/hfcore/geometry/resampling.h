@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "hfcore/geometry/mls.h"
+#include "hfcore/mesh_distance.h"
 #include "hfcore/patch.h"
 #include "hfcore/status.h"
 #include "hfcore/types.h"
@@ -47,6 +48,7 @@ struct ResamplingCounts {
   size_t outside = 0;        // dropped: too far from the cluster
   size_t steep = 0;          // dropped: surface steeper than max_normal_angle_degrees
   size_t projections = 0;    // MLS projections computed (cost measure)
+  size_t on_mesh = 0;        // of the kept cells, moved onto the reference mesh
   size_t dropped() const { return not_converged + non_finite + outside + steep; }
   void Add(const ResamplingCounts &o);
 };
@@ -60,12 +62,16 @@ struct ResampledGrid {
 // `surface` is the MLS surface of `points`; `normals` are their oriented normals (start values,
 // facing test); `cluster` indexes both; `mask` has frame.cell_count() entries; `density` is the
 // cluster's mu. Deterministic for any thread count. Errors only for inconsistent arguments.
+// `mesh`, if given and not empty, is the surface the points sample (the input's faces): each
+// cell's height found on the MLS surface is then moved along the cell's line onto the mesh
+// (Newton steps on the closest triangle's plane, at most half a cell), so that the resampled
+// points lie on the original surface rather than on its MLS smoothing.
 StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector<uint8_t> &mask,
                                       const MlsSurface &surface, const PointList &points,
                                       const PointList &normals,
                                       const std::vector<uint32_t> &cluster, double density,
                                       double bbox_diagonal, const ResamplingOptions &options,
-                                      int threads);
+                                      int threads, const TriangleMeshDistance *mesh = nullptr);
 
 }  // namespace hf
 
