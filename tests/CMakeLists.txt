@@ -76,6 +76,11 @@ target_compile_definitions(test_gltf_tool PRIVATE
 if(TARGET hfdraco_gltf AND TARGET hfdraco_encoder)
   add_dependencies(test_gltf_tool hfdraco_gltf hfdraco_encoder)
 endif()
+# LAS input: the reader on generated files, the tools on a generated LAS, the Autzen survey.
+hfdraco_add_test(test_las_reader test_las_reader.cc LIBS hfdraco)
+if(TARGET hfdraco_encoder AND TARGET hfdraco_decoder AND TARGET hfdraco_gltf AND TARGET hfdraco_bench)
+  add_dependencies(test_las_reader hfdraco_encoder hfdraco_decoder hfdraco_gltf hfdraco_bench)
+endif()
 hfdraco_add_test(test_heightfield_codec test_heightfield_codec.cc util/draco_fixtures.cc LIBS hfdraco)
 hfdraco_add_test(test_heightfield_tools test_heightfield_tools.cc util/draco_fixtures.cc LIBS hfdraco)
 add_dependencies(test_heightfield_tools hfdraco_encoder hfdraco_decoder hfdraco_metrics)

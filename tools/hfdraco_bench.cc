@@ -50,7 +50,7 @@ struct Options {
 void Usage() {
   std::printf(
       "Usage: hfdraco_bench -i MODEL [options]\n"
-      "Runs codec configurations on MODEL (PLY/OBJ/DRC, read as a point cloud) in one process\n"
+      "Runs codec configurations on MODEL (PLY/OBJ/LAS/DRC, read as a point cloud) in one process\n"
       "and prints one row per configuration: size, bits per input point, paper E_rms (units of\n"
       "1e-4 x bbox diagonal) and its PSNR, the exact mesh error e_mesh_sym (same units; only\n"
       "when MODEL has faces), MPEG D1/D2 PSNR, point counts, median encode/decode times and\n"
@@ -273,11 +273,16 @@ int main(int argc, char **argv) {
 
   hfdraco::GeometryReadOptions read_options;
   read_options.as_point_cloud = true;
+  std::vector<std::string> input_notes;  // LAS input: what was read, the origin subtracted
+  read_options.notes = &input_notes;
   auto maybe_pc = hfdraco::ReadGeometryFile(options.input, read_options);
   if (!maybe_pc.ok()) {
     std::fprintf(stderr, "Error: cannot read %s: %s\n", options.input.c_str(),
                  maybe_pc.status().error_msg());
     return 1;
+  }
+  for (const std::string &note : input_notes) {
+    std::fprintf(stderr, "hfdraco_bench: %s: %s\n", options.input.c_str(), note.c_str());
   }
   std::unique_ptr<draco::PointCloud> pc = std::move(maybe_pc).value();
   const draco::Status valid = hfdraco::ValidateInputGeometry(*pc);

@@ -66,7 +66,7 @@ std::function<std::string(const std::string &, EncoderToolOptions *)> SetInt(
 
 std::vector<FlagSpec> MakeFlags() {
   std::vector<FlagSpec> flags{
-      {"-i", "<input>", "input file (.ply, .obj, .stl, .gltf, .glb or .drc).", nullptr,
+      {"-i", "<input>", "input file (.ply, .obj, .stl, .gltf, .glb, .las or .drc).", nullptr,
        [](const std::string &v, EncoderToolOptions *o) {
          o->input = v;
          return std::string();
@@ -265,6 +265,15 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
                          "heightfield is a point-cloud method: add -point_cloud to encode the "
                          "mesh's vertices (the faces are not coded)");
   }
+  // A negative -qg (--skip GENERIC) drops the generic attributes, e.g. a LAS file's intensity
+  // and classification, as draco_encoder does for Draco's methods.
+  if (options.stock.generic_quantization_bits < 0 &&
+      geometry->NumNamedAttributes(draco::GeometryAttribute::GENERIC) > 0) {
+    while (geometry->NumNamedAttributes(draco::GeometryAttribute::GENERIC) > 0) {
+      geometry->DeleteAttribute(geometry->GetNamedAttributeId(draco::GeometryAttribute::GENERIC));
+    }
+    *details += "  Generic: skipped\n";
+  }
   hfdraco::HeightFieldEncoderOptions ho = options.heightfield;
   // The faces of a mesh input are the surface its vertices sample: read them (-point_cloud
   // dropped them) as the reference of the points metric.
@@ -379,8 +388,16 @@ int main(int argc, char **argv) {
   const draco::Status output_ok = hfdraco::PrepareOutputPath(options.output);
   if (!output_ok.ok()) return Fail(output_ok.error_msg_string());
 
-  auto read = hfdraco::ReadGeometryFile(options.input, options.read);
+  std::vector<std::string> input_notes;  // LAS input: what was read, the origin subtracted
+  hfdraco::GeometryReadOptions read_options = options.read;
+  read_options.notes = &input_notes;
+  auto read = hfdraco::ReadGeometryFile(options.input, read_options);
   if (!read.ok()) return Fail(read.status().error_msg_string());
+  if (!options.quiet) {
+    for (const std::string &note : input_notes) {
+      std::fprintf(stderr, "hfdraco_encoder: %s: %s\n", options.input.c_str(), note.c_str());
+    }
+  }
   std::unique_ptr<draco::PointCloud> geometry = std::move(read).value();
   const draco::Status valid = hfdraco::ValidateInputGeometry(*geometry);
   if (!valid.ok()) return Fail(options.input + ": " + valid.error_msg_string());

@@ -1,7 +1,7 @@
 // hfdraco_gltf: compresses the point clouds of a glTF asset with the height-field method (or
 // Draco's kd-tree / sequential methods) and expands them back to plain glTF.
 //
-//   hfdraco_gltf compress IN OUT [flags]   IN: .gltf, .glb, or .ply/.obj/.drc (wrapped)
+//   hfdraco_gltf compress IN OUT [flags]   IN: .gltf, .glb, or .ply/.obj/.las/.drc (wrapped)
 //   hfdraco_gltf expand IN OUT [flags]     back to core glTF 2.0
 //   hfdraco_gltf wrap IN OUT [flags]       a point-cloud file as plain glTF
 #include <cerrno>
@@ -153,11 +153,11 @@ void PrintUsage() {
       "       hfdraco_gltf expand IN OUT [flags]\n"
       "       hfdraco_gltf wrap IN OUT [flags]\n\n"
       "compress  codes every POINTS primitive of IN; IN is .gltf or .glb, or a point-cloud\n"
-      "          file (.ply, .obj, .drc) wrapped as a one-node glTF point cloud first.\n"
+      "          file (.ply, .obj, .las, .drc) wrapped as a one-node glTF point cloud first.\n"
       "          Everything else in the asset passes through unchanged.\n"
       "expand    decodes HFDRACO_point_cloud_compression and KHR_draco_mesh_compression\n"
       "          primitives back to plain accessors: the result is core glTF 2.0.\n"
-      "wrap      writes a point-cloud file (.ply, .obj, .drc) as an uncompressed glTF point "
+      "wrap      writes a point-cloud file (.ply, .obj, .las, .drc) as an uncompressed glTF point "
       "cloud.\n"
       "OUT is .gltf or .glb. A .gltf keeps its buffer as the input did (embedded data: URI\n"
       "or external .bin) unless -embed_buffers or -external_buffers says otherwise.\n"
@@ -290,8 +290,15 @@ draco::StatusOr<hfdraco::GltfDocument> LoadInput(const ToolOptions &options) {
   }
   hfdraco::GeometryReadOptions read;
   read.as_point_cloud = true;
+  std::vector<std::string> input_notes;  // LAS input: what was read, the origin subtracted
+  read.notes = &input_notes;
   DRACO_ASSIGN_OR_RETURN(std::unique_ptr<draco::PointCloud> cloud,
                          hfdraco::ReadGeometryFile(options.input, read));
+  if (!options.quiet) {
+    for (const std::string &note : input_notes) {
+      std::fprintf(stderr, "hfdraco_gltf: %s: %s\n", options.input.c_str(), note.c_str());
+    }
+  }
   const draco::Status valid = hfdraco::ValidateInputGeometry(*cloud);
   if (!valid.ok())
     return draco::Status(valid.code(), options.input + ": " + valid.error_msg_string());

@@ -5,6 +5,7 @@ add_library(hfdraco STATIC
   decode.cc
   stock_encode.cc
   geometry_io.cc
+  las_reader.cc
   point_conversion.cc
   heightfield_encoder.cc
   heightfield_point_cloud_encoder.cc

@@ -20,6 +20,7 @@
 #include "draco/io/stl_encoder.h"
 #include "draco/mesh/mesh.h"
 #include "draco_ext/decode.h"
+#include "draco_ext/las_reader.h"
 
 namespace hfdraco {
 namespace {
@@ -120,6 +121,15 @@ draco::StatusOr<std::unique_ptr<draco::PointCloud>> ReadGeometryFile(
 
   const std::string extension = LowerCaseExtension(path);
   if (extension == "drc") return DecodeDracoFile(path);
+  // LAS (and LAZ, which the LAS reader refuses with a message) by extension or signature.
+  if (extension == "las" || extension == "laz" || FileHasLasSignature(path)) {
+    LasReadInfo info;
+    DRACO_ASSIGN_OR_RETURN(std::unique_ptr<draco::PointCloud> cloud, ReadLasFile(path, &info));
+    if (options.notes != nullptr) {
+      options.notes->insert(options.notes->end(), info.notes.begin(), info.notes.end());
+    }
+    return cloud;
+  }
 
   const bool draco_reader_format = extension == "ply" || extension == "obj" || extension == "stl" ||
                                    extension == "gltf" || extension == "glb";
@@ -127,7 +137,7 @@ draco::StatusOr<std::unique_ptr<draco::PointCloud>> ReadGeometryFile(
     if (StartsWithDracoMagic(path)) return DecodeDracoFile(path);
     return draco::Status(draco::Status::UNSUPPORTED_FEATURE,
                          "unsupported input format " + Quoted(path) +
-                             " (expected .ply, .obj, .stl, .gltf, .glb or .drc)");
+                             " (expected .ply, .obj, .stl, .gltf, .glb, .las or .drc)");
   }
 
   // Draco's readers, called as draco_encoder calls them.

@@ -20,10 +20,15 @@ struct GeometryReadOptions {
   bool as_point_cloud = false;
   bool use_metadata = false;       // --metadata (OBJ)
   bool preserve_polygons = false;  // -preserve_polygons (OBJ)
+  // LAS input (las_reader.h): if set, receives what was read and skipped and the origin that
+  // was subtracted from the positions, one line each, for the tools' reports.
+  std::vector<std::string> *notes = nullptr;
 };
 
-// Reads .ply/.obj/.stl/.gltf/.glb through Draco's readers and .drc (or any file starting with
-// "DRACO") through DecodeGeometry. A PLY file without a face element is read with the
+// Reads .ply/.obj/.stl/.gltf/.glb through Draco's readers, .drc (or any file starting with
+// "DRACO") through DecodeGeometry, and .las (or any file starting with "LASF") with
+// ReadLasFile (las_reader.h: re-centred positions, colours, intensity, classification; LAZ is
+// refused). A PLY file without a face element is read with the
 // point-cloud reader even without as_point_cloud: Draco 1.5.5's mesh reader (and so
 // draco_encoder without -point_cloud) refuses it with "face_element is null". Meshes come back as
 // draco::Mesh (see AsMesh in decode.h). A missing, unreadable or empty file, or an unknown format,
