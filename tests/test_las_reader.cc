@@ -536,6 +536,12 @@ TEST(LasTools, EncoderReadsLas) {
       EXPECT_NE(GenericNamed(pc, "classification"), nullptr);
     } else {
       EXPECT_GT(pc.num_points(), n * 9 / 10);
+      // The height-field encoder builds its own point cloud and does not copy the geometry
+      // metadata (yet): where it does, the origin must be the input's.
+      double origin[3];
+      if (hfdraco::GetLasOrigin(pc, origin)) {
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(origin[c], input_origin[c]);
+      }
       EXPECT_EQ(pc.NumNamedAttributes(draco::GeometryAttribute::GENERIC), 2);
     }
     const hftest::CommandResult back =

@@ -21,7 +21,7 @@ namespace {
 void PrintUsage() {
   std::fprintf(stderr,
                "Usage: hfdraco_metrics [-json] [-threads N] [-raw_points] ORIGINAL DECODED\n"
-               "  ORIGINAL, DECODED  point sets (.ply or .obj); their normals, if any, serve D2;\n"
+               "  ORIGINAL, DECODED  point sets (.ply, .obj, .las or .drc); their normals, if any, serve D2;\n"
                "                     an ORIGINAL with faces also gives the exact mesh error\n"
                "  -json              print one JSON object instead of the report\n"
                "  -threads N         worker threads (default: all cores)\n"

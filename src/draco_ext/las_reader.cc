@@ -170,7 +170,8 @@ draco::StatusOr<std::unique_ptr<draco::PointCloud>> ReadLasFromBuffer(const char
   if (info.version_minor >= 4) {
     const uint64_t count64 = U64(data + kPointCount64At);
     if (count64 != 0) {
-      if (legacy_count != 0 && legacy_count != count64) {
+      // The legacy count must be 0 or equal (writers may put 0 or 2^32-1 there beyond 32 bits).
+      if (legacy_count != 0 && legacy_count != count64 && count64 <= 0xFFFFFFFFull) {
         return error("the legacy point count (" + std::to_string(legacy_count) +
                      ") and the 64-bit point count (" + std::to_string(count64) + ") differ");
       }
