@@ -118,18 +118,25 @@ configure_file("${features_dir}/draco_features.h.new" "${features_dir}/draco_fea
 # positions).
 set(HFDRACO_WASM_OPT -O3 CACHE STRING "optimisation level of the WebAssembly build (compile and link)")
 set(common_flags -fwasm-exceptions -ffp-contract=off ${HFDRACO_WASM_OPT})
-add_executable(hfdraco_decoder_core
-  ${CMAKE_CURRENT_SOURCE_DIR}/hfdraco_wasm.cc ${HFDRACO_DECODER_SOURCES} ${DRACO_DECODER_SOURCES})
-target_include_directories(hfdraco_decoder_core PRIVATE
-  "${CMAKE_CURRENT_BINARY_DIR}/include" "${HFDRACO_ROOT}/src")
-# Draco as a system include: its headers warn under clang 14 (not ours to fix).
-target_include_directories(hfdraco_decoder_core SYSTEM PRIVATE "${DRACO_SOURCE_DIR}/src")
-target_include_directories(hfdraco_decoder_core SYSTEM PRIVATE "${EIGEN3_INCLUDE_DIR}")
-target_compile_definitions(hfdraco_decoder_core PRIVATE EIGEN_MPL2_ONLY EIGEN_DONT_VECTORIZE NDEBUG)
-target_compile_options(hfdraco_decoder_core PRIVATE ${common_flags})
+# The sources both modules need, compiled once.
+add_library(hfdraco_wasm_shared OBJECT ${HFDRACO_DECODER_SOURCES} ${DRACO_DECODER_SOURCES})
+function(hfdraco_wasm_target target)
+  target_include_directories(${target} PRIVATE
+    "${CMAKE_CURRENT_BINARY_DIR}/include" "${HFDRACO_ROOT}/src" "${HFDRACO_ROOT}/include")
+  # Draco as a system include: its headers warn under clang 14 (not ours to fix).
+  target_include_directories(${target} SYSTEM PRIVATE "${DRACO_SOURCE_DIR}/src")
+  target_include_directories(${target} SYSTEM PRIVATE "${EIGEN3_INCLUDE_DIR}")
+  target_compile_definitions(${target} PRIVATE EIGEN_MPL2_ONLY EIGEN_DONT_VECTORIZE NDEBUG)
+  target_compile_options(${target} PRIVATE ${common_flags})
+endfunction()
+hfdraco_wasm_target(hfdraco_wasm_shared)
 # Draco 1.5.5 derives its iterators from std::iterator, deprecated in C++17.
 set_source_files_properties(${DRACO_DECODER_SOURCES} PROPERTIES COMPILE_OPTIONS
                             "-Wno-deprecated-declarations")
+
+add_executable(hfdraco_decoder_core
+  ${CMAKE_CURRENT_SOURCE_DIR}/hfdraco_wasm.cc $<TARGET_OBJECTS:hfdraco_wasm_shared>)
+hfdraco_wasm_target(hfdraco_decoder_core)
 set_target_properties(hfdraco_decoder_core PROPERTIES OUTPUT_NAME hfdraco_decoder SUFFIX ".js")
 target_link_options(hfdraco_decoder_core PRIVATE
   ${common_flags}
@@ -141,3 +148,76 @@ target_link_options(hfdraco_decoder_core PRIVATE
   "SHELL:--post-js ${CMAKE_CURRENT_SOURCE_DIR}/decoder_api.js")
 set_property(TARGET hfdraco_decoder_core APPEND PROPERTY LINK_DEPENDS
              "${CMAKE_CURRENT_SOURCE_DIR}/decoder_api.js")
+
+# ---- The encoder (issue 14): hfdraco::EncodeHeightField, single-threaded (threads = 1; the
+# output does not depend on the thread count), in its own module so that a page that only
+# views files does not download it. Output: hfdraco_encoder.js + .wasm; web.sh appends
+# encoder_module.js to make build/web/hfdraco_encoder.mjs. It also decodes (the encoder
+# measures what it wrote), through the same objects as the decoder module.
+set(HFDRACO_ENCODER_SOURCES
+  ${hf}/parallel.cc
+  ${hf}/metrics.cc
+  ${hf}/mesh_distance.cc
+  ${hf}/encoder.cc
+  ${hf}/geometry/neighbours.cc
+  ${hf}/geometry/normals.cc
+  ${hf}/geometry/mls.cc
+  ${hf}/geometry/knn_graph.cc
+  ${hf}/geometry/orientation.cc
+  ${hf}/geometry/miniball.cc
+  ${hf}/geometry/partition.cc
+  ${hf}/geometry/rectangle.cc
+  ${hf}/geometry/parameterization.cc
+  ${hf}/geometry/resampling.cc
+  ${hf}/geometry/height_field_builder.cc
+  ${hf}/geometry/unique_points.cc
+  ${hf}/coding/arithmetic_encoder.cc
+  ${hf}/coding/mask_encoder.cc
+  ${hf}/coding/tarp_encoder.cc
+  ${hf}/coding/rate_allocation.cc
+  ${ext}/point_conversion.cc
+  ${ext}/heightfield_encoder.cc
+  ${ext}/heightfield_point_cloud_encoder.cc
+  ${ext}/heightfield_attributes_encoder.cc
+)
+# Draco's encoder for point clouds with sequential attribute coders (the other attributes).
+set(DRACO_ENCODER_SOURCES
+  ${dr}/compression/attributes/attributes_encoder.cc
+  ${dr}/compression/attributes/sequential_attribute_encoder.cc
+  ${dr}/compression/attributes/sequential_attribute_encoders_controller.cc
+  ${dr}/compression/attributes/sequential_integer_attribute_encoder.cc
+  ${dr}/compression/attributes/sequential_normal_attribute_encoder.cc
+  ${dr}/compression/attributes/sequential_quantization_attribute_encoder.cc
+  ${dr}/compression/attributes/prediction_schemes/prediction_scheme_encoder_factory.cc
+  ${dr}/compression/bit_coders/adaptive_rans_bit_encoder.cc
+  ${dr}/compression/bit_coders/direct_bit_encoder.cc
+  ${dr}/compression/bit_coders/rans_bit_encoder.cc
+  ${dr}/compression/bit_coders/symbol_bit_encoder.cc
+  ${dr}/compression/entropy/shannon_entropy.cc
+  ${dr}/compression/entropy/symbol_encoding.cc
+  ${dr}/compression/point_cloud/point_cloud_encoder.cc
+  ${dr}/core/encoder_buffer.cc
+  ${dr}/metadata/metadata_encoder.cc
+)
+# nanoflann is a single header in /usr/include, which must not be on the include path of
+# emscripten (glibc's headers are there): a copy of it alone.
+find_file(NANOFLANN_HEADER nanoflann.hpp PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+configure_file("${NANOFLANN_HEADER}" "${CMAKE_CURRENT_BINARY_DIR}/nanoflann/nanoflann.hpp" COPYONLY)
+add_executable(hfdraco_encoder_core
+  ${CMAKE_CURRENT_SOURCE_DIR}/hfdraco_encoder_wasm.cc ${HFDRACO_ENCODER_SOURCES}
+  ${DRACO_ENCODER_SOURCES} $<TARGET_OBJECTS:hfdraco_wasm_shared>)
+hfdraco_wasm_target(hfdraco_encoder_core)
+target_include_directories(hfdraco_encoder_core SYSTEM PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/nanoflann")
+set_source_files_properties(${DRACO_ENCODER_SOURCES} PROPERTIES COMPILE_OPTIONS
+                            "-Wno-deprecated-declarations")
+set_target_properties(hfdraco_encoder_core PROPERTIES OUTPUT_NAME hfdraco_encoder SUFFIX ".js")
+target_link_options(hfdraco_encoder_core PRIVATE
+  ${common_flags}
+  -sMODULARIZE=1 -sEXPORT_NAME=HfdracoEncoderCore -sENVIRONMENT=web,worker
+  -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=2GB -sABORTING_MALLOC=0
+  -sFILESYSTEM=0 -sDYNAMIC_EXECUTION=0 -sTEXTDECODER=2
+  "-sEXPORTED_FUNCTIONS=_malloc,_free,_hfe_new,_hfe_free,_hfe_add_attribute,_hfe_set_faces,_hfe_encode,_hfe_error,_hfe_stream,_hfe_stream_size,_hfe_report,_hfe_geometry_report,_hfe_heap_in_use"
+  "-sEXPORTED_RUNTIME_METHODS=[]"
+  "SHELL:--post-js ${CMAKE_CURRENT_SOURCE_DIR}/encoder_api.js")
+set_property(TARGET hfdraco_encoder_core APPEND PROPERTY LINK_DEPENDS
+             "${CMAKE_CURRENT_SOURCE_DIR}/encoder_api.js")
