@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds the browser side into <build>/web: the WebAssembly decoder (hfdraco_decoder.mjs +
-# .wasm, from our decoder and Draco 1.5.5's decoder sources), the three.js plugin, its worker
-# and the viewer (viewer.html), with three.js from npm in <build>/web/node_modules.
+# .wasm, from our decoder and Draco 1.5.5's decoder sources), the WebAssembly encoder
+# (hfdraco_encoder.mjs + .wasm, single-threaded), the three.js plugin, its worker, the viewer
+# (viewer.html) and the glTF-Transform extensions with their CLI config (gltf-transform/), with
+# three.js and glTF-Transform from npm in <build>/web/node_modules.
 # Usage: scripts/web.sh [build-dir]        (default: build; output in <build-dir>/web)
 # Needs the packages of third_party/web-packages.txt (scripts/setup.sh installs them) and, for
 # the Draco sources, the Debian source package `draco` (fetched here into <build-dir>/web).
@@ -54,7 +56,7 @@ if [ ! -f "$draco_src/src/draco/compression/decode.cc" ]; then
   cd "$root"
 fi
 
-# --- three.js (and playwright-core for the Chromium test), pinned in web/package.json. ---
+# --- three.js, glTF-Transform (and playwright-core for the Chromium test), pinned in web/package.json. ---
 if ! cmp -s "$root/web/package.json" "$out/package.json" || [ ! -f "$out/node_modules/three/package.json" ]; then
   cp "$root/web/package.json" "$out/package.json"
   echo "web: npm install into $out/node_modules"
@@ -65,19 +67,25 @@ if ! cmp -s "$root/web/package.json" "$out/package.json" || [ ! -f "$out/node_mo
   fi
 fi
 
-# --- The WebAssembly decoder. ---
+# --- The WebAssembly decoder and encoder. ---
 emcmake cmake -S "$root/web/wasm" -B "$out/wasm-build" -DDRACO_SOURCE_DIR="$draco_src" \
   -DCMAKE_BUILD_TYPE= >/dev/null
 cmake --build "$out/wasm-build" -j"$jobs"
-cat "$out/wasm-build/hfdraco_decoder.js" "$root/web/wasm/decoder_module.js" > "$out/hfdraco_decoder.mjs"
-cp "$out/wasm-build/hfdraco_decoder.wasm" "$out/hfdraco_decoder.wasm"
+for part in decoder encoder; do
+  cat "$out/wasm-build/hfdraco_$part.js" "$root/web/wasm/${part}_module.js" > "$out/hfdraco_$part.mjs"
+  cp "$out/wasm-build/hfdraco_$part.wasm" "$out/hfdraco_$part.wasm"
+done
 
 # --- Plugin, worker and viewer. ---
 cp "$root"/web/src/*.js "$out/" 2>/dev/null || true
 cp "$root/web/viewer.html" "$out/viewer.html"
+# --- glTF-Transform extensions and CLI config (import @gltf-transform from ../node_modules). ---
+mkdir -p "$out/gltf-transform"
+cp "$root"/web/gltf-transform/*.mjs "$out/gltf-transform/"
 
 gz() { gzip -9 -c "$1" | wc -c; }
 echo "web: built $out/hfdraco_decoder.mjs ($(stat -c %s "$out/hfdraco_decoder.mjs") bytes," \
   "$(gz "$out/hfdraco_decoder.mjs") gzipped) + hfdraco_decoder.wasm" \
   "($(stat -c %s "$out/hfdraco_decoder.wasm") bytes, $(gz "$out/hfdraco_decoder.wasm") gzipped)," \
-  "viewer.html"
+  "hfdraco_encoder.mjs + .wasm ($(stat -c %s "$out/hfdraco_encoder.wasm") bytes," \
+  "$(gz "$out/hfdraco_encoder.wasm") gzipped), viewer.html, gltf-transform/"

@@ -25,3 +25,19 @@ add_test(NAME web_viewer_chromium
     --web ${HFDRACO_WEB_DIR} --bin ${CMAKE_BINARY_DIR}/bin --tmp ${HFDRACO_WEB_TMP}/chromium
     --models ${PROJECT_SOURCE_DIR}/../shared/models)
 set_tests_properties(web_viewer_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# The WebAssembly encoder in Node against hfdraco_encoder -threads 1: the same bytes for the
+# same input and options, the report, clear errors, no leaks.
+add_test(NAME web_encoder_node
+  COMMAND ${web_node} ${PROJECT_SOURCE_DIR}/web/tests/node_encoder_test.mjs
+    --web ${HFDRACO_WEB_DIR} --bin ${CMAKE_BINARY_DIR}/bin --tmp ${HFDRACO_WEB_TMP}/encoder
+    --models ${PROJECT_SOURCE_DIR}/../shared/models)
+set_tests_properties(web_encoder_node PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+
+# The glTF-Transform extensions (HFDRACO_point_cloud_compression, Draco with POINTS) and the
+# `hfdraco` CLI command against hfdraco_gltf and hfdraco_decoder, with glTF-Validator.
+add_test(NAME web_gltf_transform_node
+  COMMAND ${web_node} ${PROJECT_SOURCE_DIR}/web/tests/node_gltf_transform_test.mjs
+    --web ${HFDRACO_WEB_DIR} --bin ${CMAKE_BINARY_DIR}/bin --tmp ${HFDRACO_WEB_TMP}/gltf_transform
+    --models ${PROJECT_SOURCE_DIR}/../shared/models --validator ${CMAKE_BINARY_DIR}/node/node_modules/gltf-validator)
+set_tests_properties(web_gltf_transform_node PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
