@@ -101,8 +101,15 @@ const std::vector<HeightFieldFlag> &HeightFieldFlags() {
       {"-max_patches", "<n>", "cap on the number of patches.",
        IntFlag(1, 1000000,
                [](int n, hfdraco::HeightFieldEncoderOptions *o) { o->max_patches = n; })},
-      {"-scale", "<s>", "resampled points per input point (up/down-sampling), default=1.",
+      {"-scale", "<s>",
+       "resampled points per input point (up/down-sampling), or auto\n"
+       "                        (default): 1 below 3 bits per point, else the best of\n"
+       "                        1, 1.5, 2 (3 from 10 bpp) for the target, measured.",
        [](const std::string &v, HeightFieldFlagTarget t) {
+         if (v == "auto") {
+           t.options->sampling_scale = 0;
+           return std::string();
+         }
          double s = 0;
          if (!ParseDouble(v, &s) || !(s > 0.01 && s <= 16))
            return std::string("expects a value in (0.01, 16]");

@@ -205,7 +205,9 @@ double MeasurePeakMib(const CodecConfig &config, const draco::PointCloud &pc) {
   return usage.ru_maxrss / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
-std::vector<CodecConfig> BuildConfigs(const Options &o) {
+// `reference` (may be null): the input's faces, the surface the height-field method's points
+// metric resamples on (as hfdraco_encoder does for a mesh file).
+std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *reference) {
   std::vector<CodecConfig> configs;
   auto stock = [&](hfdraco::StockMethod method, int qp) {
     hfdraco::StockEncodeOptions so;
@@ -239,6 +241,7 @@ std::vector<CodecConfig> BuildConfigs(const Options &o) {
       hfdraco::HeightFieldEncoderOptions ho;
       ho.bits_per_point = bpp;
       ho.threads = o.threads;
+      ho.reference_mesh = reference;
       char params[64];
       std::snprintf(params, sizeof(params), "bpp=%g", bpp);
       configs.push_back(
@@ -302,7 +305,17 @@ int main(int argc, char **argv) {
               options.runs);
   // Peak memory first: a child process inherits the parent's resident pages, so measure before
   // the mesh hierarchy below is built (it would count in every configuration).
-  const std::vector<CodecConfig> configs = BuildConfigs(options);
+  std::unique_ptr<draco::PointCloud> reference_geometry;
+  const draco::Mesh *reference = nullptr;
+  {
+    auto read = hfdraco::ReadGeometryFile(options.input);
+    if (read.ok()) {
+      reference_geometry = std::move(read).value();
+      reference = hfdraco::AsMesh(reference_geometry.get());
+      if (reference != nullptr && reference->num_faces() == 0) reference = nullptr;
+    }
+  }
+  const std::vector<CodecConfig> configs = BuildConfigs(options, reference);
   std::vector<double> peak_mib(configs.size(), -1.0);
   if (options.measure_memory) {
     for (size_t c = 0; c < configs.size(); ++c) peak_mib[c] = MeasurePeakMib(configs[c], *pc);

@@ -308,9 +308,23 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
   DRACO_RETURN_IF_ERROR(hfdraco::EncodeHeightField(*geometry, ho, out, &r));
   if (!options.quiet) std::fprintf(stderr, "%s", r.geometry_report.c_str());
   char line[256];
-  std::snprintf(line, sizeof(line), "  Patches: %zu, decoded points: %zu\n", r.patches,
-                r.output_points);
+  std::snprintf(line, sizeof(line), "  Patches: %zu, decoded points: %zu, grid scale %.3g\n",
+                r.patches, r.output_points, r.sampling_scale);
   *details += line;
+  if (r.rate_saturated) {
+    std::snprintf(line, sizeof(line),
+                  "  Note: every bit plane is coded at %.4f bits per point; more would buy "
+                  "nothing at this grid density (try a larger -scale)\n",
+                  8.0 * r.file_bytes / std::max<size_t>(1, r.input_points));
+    *details += line;
+  }
+  if (r.border_points > 0) {
+    std::snprintf(line, sizeof(line),
+                  "  Error to the input mesh: %zu points near patch borders %.3f, interior %.3f "
+                  "(1e-4 d_B, RMS)\n",
+                  r.border_points, r.border_rms_units, r.interior_rms_units);
+    *details += line;
+  }
   if (r.target_bits_per_point > 0) {
     std::snprintf(line, sizeof(line), "  Target: %.4f bits per input point (%s)\n",
                   r.target_bits_per_point, r.target_met ? "met" : "NOT met: smallest possible file");

@@ -40,7 +40,9 @@ struct HeightFieldEncoderOptions {
   double split_angle_degrees = 0.0;  // normal-cone half angle of the split (c0)
   double merge_angle_degrees = 0.0;  // relaxed cone of the merge (c1)
   size_t max_patches = 0;
-  double sampling_scale = 1.0;       // resampled points per input point (about)
+  // Resampled points per input point (about); 0 = chosen by the rate: 1 below 3 bits per
+  // point, else the best of 1, 1.5, 2 (and 3 from 10 bpp), measured in the quality metric.
+  double sampling_scale = 0.0;
 
   // What -psnr targets and what the resampling optimises for (docs/metrics.md):
   //  kPoints: the decoded points as points — e_mesh_sym against the input's faces when it has
@@ -110,6 +112,15 @@ struct HeightFieldEncodeReport {
   // units of 1e-4 * d_B (the resampling error is not included).
   double estimated_height_rms_units = 0.0;
   double bbox_diagonal = 0.0;
+  double sampling_scale = 0.0;  // the grid density used
+  // The file is smaller than asked: every bit plane of every patch is coded, so more bits
+  // would buy nothing at this grid density (a larger sampling scale may use them).
+  bool rate_saturated = false;
+  // With a reference mesh: decoded points within 2 cells of a patch's mask border (seams and
+  // open borders) and their RMS distance to the mesh, against the other (interior) points'.
+  size_t border_points = 0;
+  double border_rms_units = 0.0;
+  double interior_rms_units = 0.0;
   std::string geometry_report;  // per-stage times and patch statistics
   std::vector<std::pair<std::string, double>> stage_seconds;
 };

@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "draco/compression/config/encoder_options.h"
+#include "draco/metadata/geometry_metadata.h"
 #include "draco_ext/heightfield_point_cloud_encoder.h"
 #include "draco_ext/point_conversion.h"
 #include "draco_ext/status_convert.h"
@@ -41,8 +43,8 @@ draco::Status ValidateOptions(const HeightFieldEncoderOptions &o) {
   if (o.split_angle_degrees < 0 || o.split_angle_degrees >= 90 || o.merge_angle_degrees < 0 ||
       o.merge_angle_degrees >= 90)
     return InvalidParameter("cone angles must be in (0, 90) degrees");
-  if (!(o.sampling_scale > 0.01 && o.sampling_scale <= 16))
-    return InvalidParameter("sampling scale must be in (0.01, 16]");
+  if (!(o.sampling_scale == 0 || (o.sampling_scale > 0.01 && o.sampling_scale <= 16)))
+    return InvalidParameter("sampling scale must be in (0.01, 16] (or 0: chosen by the rate)");
   if (o.wavelet_levels < 0 || o.wavelet_levels > hf::kMaxWaveletLevels)
     return InvalidParameter("wavelet levels must be in 0..8");
   if (o.precompensation_iterations < -1 || o.precompensation_iterations > 8)
@@ -62,7 +64,7 @@ hf::CodecOptions ToCodecOptions(const HeightFieldEncoderOptions &o) {
         std::max(c.geometry.partition.max_merge_angle_degrees, o.merge_angle_degrees);
   }
   if (o.max_patches > 0) c.geometry.partition.max_patches = o.max_patches;
-  c.geometry.parameterization.sampling_scale = o.sampling_scale;
+  c.geometry.parameterization.sampling_scale = o.sampling_scale > 0 ? o.sampling_scale : 1.0;
   c.geometry.threads = o.threads;
   c.wavelet = o.zero_padding ? hf::WaveletMode::kZeroPadding : hf::WaveletMode::kShapeAdaptive;
   c.wavelet_levels = o.wavelet_levels;
@@ -88,6 +90,9 @@ draco::Status BuildOutputCloud(const draco::PointCloud &input, const hf::PointLi
                 sizeof(float) * 3, 0);
   const int pos_id = out->AddAttribute(position, true, static_cast<uint32_t>(n));
   if (pos_id < 0) return Error("cannot create the position attribute");
+  // Geometry and attribute metadata travel with the file (e.g. a LAS file's origin).
+  if (input.GetMetadata() != nullptr)
+    out->AddMetadata(std::make_unique<draco::GeometryMetadata>(*input.GetMetadata()));
   const draco::PointAttribute *in_pos = input.GetNamedAttribute(draco::GeometryAttribute::POSITION);
   out->attribute(pos_id)->set_unique_id(in_pos->unique_id());
 
@@ -426,15 +431,49 @@ draco::StatusOr<QualitySearchResult> SearchForQuality(const hf::PreparedHeightFi
   return best;
 }
 
-}  // namespace
+// Error of the decoded points near patch borders (within 2 cells of a cell outside the mask)
+// and inside, against the reference mesh: where seams and borders would show.
+void MeasureBorderError(const hf::PatchSet &patches, const hf::PointList &decoded,
+                        const hf::TriangleMeshDistance &mesh, int threads, double unit,
+                        HeightFieldEncodeReport *rep) {
+  std::vector<uint8_t> near_border;
+  near_border.reserve(decoded.size());
+  for (const hf::Patch &p : patches.patches) {
+    const int w = p.frame.width, h = p.frame.height;
+    for (int j = 0; j < h; ++j) {
+      for (int i = 0; i < w; ++i) {
+        if (!p.mask[p.frame.CellIndex(i, j)]) continue;
+        bool border = false;
+        for (int dj = -2; dj <= 2 && !border; ++dj)
+          for (int di = -2; di <= 2 && !border; ++di) {
+            const int a = i + di, b = j + dj;
+            border = a < 0 || b < 0 || a >= w || b >= h || !p.mask[p.frame.CellIndex(a, b)];
+          }
+        near_border.push_back(border);
+      }
+    }
+  }
+  if (near_border.size() != decoded.size()) return;
+  std::vector<double> distance;
+  hf::MeasurePointsToMesh(mesh, decoded, threads, &distance);
+  double sum[2] = {0, 0};
+  size_t count[2] = {0, 0};
+  for (size_t k = 0; k < decoded.size(); ++k) {
+    sum[near_border[k]] += distance[k] * distance[k];
+    ++count[near_border[k]];
+  }
+  rep->border_points = count[1];
+  rep->border_rms_units = count[1] ? std::sqrt(sum[1] / count[1]) / unit : 0.0;
+  rep->interior_rms_units = count[0] ? std::sqrt(sum[0] / count[0]) / unit : 0.0;
+}
 
-draco::Status EncodeHeightField(const draco::PointCloud &input,
-                                const HeightFieldEncoderOptions &options,
-                                draco::EncoderBuffer *out, HeightFieldEncodeReport *report) {
-  HeightFieldEncodeReport local_report;
-  HeightFieldEncodeReport &rep = report ? *report : local_report;
+// One encode at the sampling scale of `in.codec`; `decoded_points` receives the positions the
+// decoder will produce.
+draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput &in,
+                              const HeightFieldEncoderOptions &options, draco::EncoderBuffer *out,
+                              HeightFieldEncodeReport *report, hf::PointList *decoded_out) {
+  HeightFieldEncodeReport &rep = *report;
   rep = HeightFieldEncodeReport();
-  DRACO_ASSIGN_OR_RETURN(EncoderInput in, PrepareInput(input, options));
   const hf::PointList &points = in.points;
   auto prepared_or = hf::PrepareHeightField(points, in.normals.empty() ? nullptr : &in.normals,
                                             in.codec);
@@ -534,6 +573,73 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   rep.stage_seconds.emplace_back("masks", prepared.mask_seconds);
   rep.stage_seconds.emplace_back("wavelet", prepared.wavelet_seconds);
   rep.stage_seconds.emplace_back("tarp", prepared.tarp_seconds);
+  rep.sampling_scale = in.codec.geometry.parameterization.sampling_scale;
+  if (!options.all_bitplanes && options.target_psnr <= 0 && rep.target_met &&
+      static_cast<double>(rep.file_bytes) < 0.98 * rep.target_bits_per_point * n_in / 8.0)
+    rep.rate_saturated = true;  // every bit plane coded: more bits would buy nothing here
+  if (in.mesh) MeasureBorderError(prepared.patches, decoded_points, *in.mesh, options.threads,
+                                  1e-4 * diagonal, &rep);
+  if (decoded_out) *decoded_out = std::move(decoded_points);
+  return draco::OkStatus();
+}
+
+}  // namespace
+
+draco::Status EncodeHeightField(const draco::PointCloud &input,
+                                const HeightFieldEncoderOptions &options,
+                                draco::EncoderBuffer *out, HeightFieldEncodeReport *report) {
+  HeightFieldEncodeReport local_report;
+  HeightFieldEncodeReport &rep = report ? *report : local_report;
+  DRACO_ASSIGN_OR_RETURN(EncoderInput in, PrepareInput(input, options));
+  // Grid density by rate (sampling_scale 0): from 3 bits per point a denser grid can pay for
+  // itself (it samples the surface finer and covers unevenly sampled input better), below it
+  // the bits are better spent on the heights. So from 3 bpp the candidates 1, 1.5 and 2 (and
+  // 3 from 10 bpp) are each encoded for the same target and the one whose decoded points
+  // measure best (the quality metric of the options) is kept.
+  const double n_in = static_cast<double>(in.input_points);
+  const double target_bpp = options.target_bytes > 0
+                                ? 8.0 * static_cast<double>(options.target_bytes) / n_in
+                                : options.bits_per_point;
+  std::vector<double> scales = {options.sampling_scale > 0 ? options.sampling_scale : 1.0};
+  if (options.sampling_scale <= 0 && options.target_psnr <= 0 && !options.all_bitplanes &&
+      target_bpp >= 3.0) {
+    scales = {1.0, 1.5, 2.0};
+    if (target_bpp >= 10.0) scales.push_back(3.0);
+  }
+  if (scales.size() == 1) {
+    in.codec.geometry.parameterization.sampling_scale = scales[0];
+    return EncodeWithInput(input, in, options, out, &rep, nullptr);
+  }
+  const QualityMeter meter(in.points, in.mesh.get(), options.threads);
+  const bool points_metric =
+      options.quality_metric == HeightFieldEncoderOptions::QualityMetric::kPoints;
+  double best_error = std::numeric_limits<double>::infinity();
+  for (double scale : scales) {
+    in.codec.geometry.parameterization.sampling_scale = scale;
+    draco::EncoderBuffer candidate;
+    HeightFieldEncodeReport candidate_report;
+    hf::PointList decoded;
+    DRACO_RETURN_IF_ERROR(
+        EncodeWithInput(input, in, options, &candidate, &candidate_report, &decoded));
+    const QualityFigures figures = meter.Measure(decoded);
+    const double error = points_metric ? figures.points : figures.mls;
+    if (options.log) {
+      char line[160];
+      std::snprintf(line, sizeof(line), "  grid density: scale %.2g -> %zu bytes, %s %.3f units",
+                    scale, candidate.size(), points_metric ? "points" : "E_rms",
+                    error / (1e-4 * candidate_report.bbox_diagonal));
+      options.log(line);
+    }
+    if (error < best_error) {
+      best_error = error;
+      out->Clear();
+      out->Encode(candidate.data(), candidate.size());
+      rep = std::move(candidate_report);
+      rep.measured_e_rms_units = figures.mls / (1e-4 * rep.bbox_diagonal);
+      rep.measured_points_units = figures.points / (1e-4 * rep.bbox_diagonal);
+      rep.points_against_mesh = in.mesh != nullptr;
+    }
+  }
   return draco::OkStatus();
 }
 
