@@ -144,11 +144,7 @@ TEST(HeightFieldCodecMesh, PointsMetricUsesTheFaces) {
   ASSERT_TRUE(hfdraco::EncodeHeightField(*mesh, o, &on_mesh).ok());
   o.quality_metric = hfdraco::HeightFieldEncoderOptions::QualityMetric::kMls;
   ASSERT_TRUE(hfdraco::EncodeHeightField(*mesh, o, &on_mls).ok());
-  hf::TriangleMesh reference;
-  reference.vertices = hfdraco::ExtractPositions(*mesh).value();
-  for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
-    reference.faces.push_back({mesh->face(f)[0].value(), mesh->face(f)[1].value(),
-                               mesh->face(f)[2].value()});
+  const hf::TriangleMesh reference = hfdraco::ExtractTriangleMesh(*mesh).value();
   const auto distance = hf::TriangleMeshDistance::Build(reference).value();
   auto rms = [&](const draco::EncoderBuffer &b) {
     auto decoded = hfdraco::DecodeBuffer(b.data(), b.size());
@@ -375,11 +371,7 @@ TEST(HeightFieldCodecBorders, BunnyHolesStayOpen) {
   hfdraco::HeightFieldEncoderOptions o;
   o.bits_per_point = 4;
   const hf::PointList decoded = Decode(Encode(*mesh, o));
-  hf::TriangleMesh reference;
-  reference.vertices = hfdraco::ExtractPositions(*mesh).value();
-  for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
-    reference.faces.push_back({mesh->face(f)[0].value(), mesh->face(f)[1].value(),
-                               mesh->face(f)[2].value()});
+  const hf::TriangleMesh reference = hfdraco::ExtractTriangleMesh(*mesh).value();
   const auto distance = hf::TriangleMeshDistance::Build(reference).value();
   const hf::KdTree3 tree(reference.vertices);
   double spacing = 0;

@@ -11,18 +11,17 @@
 namespace hf {
 namespace {
 
-// Calls visit(cell index) for every support cell of `frame`, without duplicates if `seen` is
-// given (a cell_count() scratch bitmap, all zero on entry and on return).
+// Calls visit(cell, dx, dy, d2) for every cell whose centre is closer than `radius` to the
+// projection of one of `indices` (every such pair, duplicates included); (dx, dy) = cell centre
+// minus projected point, in cells, d2 = dx² + dy².
 template <typename Visit>
-void ForEachSupportCell(const PatchFrame &frame, const PointList &points,
-                        const std::vector<uint32_t> &cluster, double radius,
-                        std::vector<uint8_t> *seen, Visit visit) {
-  const double r = radius / frame.cell_size;  // in cells
+void ForEachCellNear(const PatchFrame &frame, const PointList &points,
+                     const std::vector<uint32_t> &indices, double radius, Visit visit) {
+  const double r = radius / frame.cell_size;
   const double r2 = r * r;
   if (!(r > 0.0)) return;
-  for (uint32_t index : cluster) {
+  for (uint32_t index : indices) {
     const Vec2 g = frame.GridCoordinates(points[index]);
-    // Cell centres are at i + 0.5: candidates i in (g - r - 0.5, g + r - 0.5).
     const double i_lo = std::ceil(g.x() - r - 0.5), i_hi = std::floor(g.x() + r - 0.5);
     const double j_lo = std::ceil(g.y() - r - 0.5), j_hi = std::floor(g.y() + r - 0.5);
     const int i0 = static_cast<int>(std::max(0.0, i_lo));
@@ -33,14 +32,25 @@ void ForEachSupportCell(const PatchFrame &frame, const PointList &points,
       const double dy = j + 0.5 - g.y();
       for (int i = i0; i <= i1; ++i) {
         const double dx = i + 0.5 - g.x();
-        if (dx * dx + dy * dy >= r2) continue;
-        const size_t cell = frame.CellIndex(i, j);
-        if ((*seen)[cell]) continue;
-        (*seen)[cell] = 1;
-        visit(cell);
+        const double d2 = dx * dx + dy * dy;
+        if (d2 >= r2) continue;
+        visit(frame.CellIndex(i, j), dx, dy, d2);
       }
     }
   }
+}
+
+// Calls visit(cell index) for every support cell of `frame` once, `seen` a cell_count()
+// bitmap (all zero on entry) that records the visited cells.
+template <typename Visit>
+void ForEachSupportCell(const PatchFrame &frame, const PointList &points,
+                        const std::vector<uint32_t> &cluster, double radius,
+                        std::vector<uint8_t> *seen, Visit visit) {
+  ForEachCellNear(frame, points, cluster, radius, [&](size_t cell, double, double, double) {
+    if ((*seen)[cell]) return;
+    (*seen)[cell] = 1;
+    visit(cell);
+  });
 }
 
 // Frame data independent of the spacing.
@@ -70,35 +80,6 @@ PatchFrame FrameWithSpacing(const BasePlane &base, double spacing) {
 }  // namespace
 
 namespace {
-
-// Calls visit(cell, dx, dy, d2) for every cell whose centre is closer than `radius` to the
-// projection of one of `indices` (every such pair, duplicates included); (dx, dy) = cell centre
-// minus projected point, in cells, d2 = dx² + dy².
-template <typename Visit>
-void ForEachCellNear(const PatchFrame &frame, const PointList &points,
-                     const std::vector<uint32_t> &indices, double radius, Visit visit) {
-  const double r = radius / frame.cell_size;
-  const double r2 = r * r;
-  if (!(r > 0.0)) return;
-  for (uint32_t index : indices) {
-    const Vec2 g = frame.GridCoordinates(points[index]);
-    const double i_lo = std::ceil(g.x() - r - 0.5), i_hi = std::floor(g.x() + r - 0.5);
-    const double j_lo = std::ceil(g.y() - r - 0.5), j_hi = std::floor(g.y() + r - 0.5);
-    const int i0 = static_cast<int>(std::max(0.0, i_lo));
-    const int i1 = static_cast<int>(std::min<double>(frame.width - 1, i_hi));
-    const int j0 = static_cast<int>(std::max(0.0, j_lo));
-    const int j1 = static_cast<int>(std::min<double>(frame.height - 1, j_hi));
-    for (int j = j0; j <= j1; ++j) {
-      const double dy = j + 0.5 - g.y();
-      for (int i = i0; i <= i1; ++i) {
-        const double dx = i + 0.5 - g.x();
-        const double d2 = dx * dx + dy * dy;
-        if (d2 >= r2) continue;
-        visit(frame.CellIndex(i, j), dx, dy, d2);
-      }
-    }
-  }
-}
 
 // Octant 0..7 (45-degree sectors counter-clockwise from +x) of a non-zero direction.
 int Octant(double x, double y) {
