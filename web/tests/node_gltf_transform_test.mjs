@@ -314,6 +314,19 @@ function mixedScene() {
   await validate('mixed scene (hfdraco_gltf expand of glTF-Transform output)', expanded);
 }
 
+// Nothing to compress (a mesh only): the extension is neither used nor required, as
+// glTF-Transform's Draco extension does when it compressed nothing.
+{
+  const doc = mixedScene();
+  doc.getRoot().listMeshes()[1].dispose();
+  await doc.transform(hfdraco());
+  await io.write(file('mesh_only.glb'), doc);
+  const { json } = readGlb(file('mesh_only.glb'));
+  check(!(json.extensionsUsed || []).includes(HF) && !(json.extensionsRequired || []).includes(HF) &&
+        json.meshes.length === 1 && json.meshes[0].primitives[0].indices !== undefined,
+    `mesh only: extensionsUsed ${JSON.stringify(json.extensionsUsed)}, extensionsRequired ${JSON.stringify(json.extensionsRequired)}`);
+}
+
 // --- 3. KHR_draco_mesh_compression point clouds, both ways. ---
 {
   const kd = file('surface_kd.glb');
