@@ -129,7 +129,25 @@ export class KHRDracoPointsCompression extends KHRDracoMeshCompression {
         }
       }
     }
-    super.prewrite(context, propertyType);
+    // KHRDracoMeshCompression counts the point clouds among the "non-indexed primitives" it
+    // skips: they are compressed here, so its warning counts only the others.
+    const logger = this.document.getLogger();
+    const warn = logger.warn;
+    logger.warn = function (text, ...rest) {
+      const m = /Skipping Draco compression of (\d+) non-indexed primitives/.exec(text);
+      if (m) {
+        const others = Number(m[1]) - points.length;
+        if (others <= 0) return;
+        text = text.replace(m[0], `Skipping Draco compression of ${others} non-indexed primitives`);
+      }
+      return warn.call(this, text, ...rest);
+    };
+    try {
+      super.prewrite(context, propertyType);
+    } finally {
+      if (Object.prototype.hasOwnProperty.call(logger, 'warn')) delete logger.warn;
+      if (logger.warn !== warn) logger.warn = warn;
+    }
     const encoded = new Map();
     const accessorDefs = context.jsonDoc.json.accessors;
     for (const prim of points) {
