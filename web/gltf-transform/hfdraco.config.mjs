@@ -75,7 +75,7 @@ Documentation: docs/gltf_extension.md of the hfdraco project.
       .option('--all-bitplanes', 'Code every bit plane (finest quality, largest size).', { default: false })
       .option('--quality-metric <metric>', 'What --psnr targets: points (default) or mls.', { validator: ['points', 'mls'] })
       .option('--max-patches <n>', 'Cap on the number of patches.', { validator: number('max-patches') })
-      .option('--scale <s>', 'Resampled points per input point (default 1).', { validator: number('scale') })
+      .option('--scale <s>', 'Resampled points per input point, or auto (default: chosen by the rate).', { validator: (v) => (v === 'auto' ? v : number('scale')(v)) })
       .option('--quantize-normal <bits>', 'Quantization bits for normals (default 8).', { validator: number('quantize-normal') })
       .option('--quantize-texcoord <bits>', 'Quantization bits for texture coordinates (default 10).', { validator: number('quantize-texcoord') })
       .option('--quantize-generic <bits>', 'Quantization bits for other attributes (default 8).', { validator: number('quantize-generic') })

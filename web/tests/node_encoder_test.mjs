@@ -191,6 +191,8 @@ compareEncoders('surface, 1500 bytes', surfaceFile, { positions: surface.positio
 compareEncoders('surface, psnr 60', surfaceFile, { positions: surface.positions }, { psnr: 60 });
 compareEncoders('surface, flags', surfaceFile, { positions: surface.positions },
   { bitsPerPoint: 2.5, maxPatches: 40, levels: 3, qualityMetric: 'mls', trimBorders: 'on' });
+compareEncoders('surface, 3 bpp, scale 1', surfaceFile, { positions: surface.positions }, { bitsPerPoint: 3, scale: 1 });
+compareEncoders('surface, 4 bpp, scale auto', surfaceFile, { positions: surface.positions }, { bitsPerPoint: 4, scale: 'auto' });
 
 const count = surface.count;
 const normals = new Float32Array(3 * count);

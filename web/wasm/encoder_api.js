@@ -11,7 +11,7 @@
 //              the points sample: the reference of the points metric, as hfdraco_encoder
 //              reads the faces of a mesh file) }
 //   options: one of bitsPerPoint (default 2), bytes, psnr, allBitplanes; splitAngle,
-//            mergeAngle, maxPatches, scale, qualityMetric ('points'|'mls'), trimBorders
+//            mergeAngle, maxPatches, scale (number or 'auto'), qualityMetric ('points'|'mls'), trimBorders
 //            ('auto'|'on'|'off'), precompensate, zeroPadding, levels, quantizeNormal,
 //            quantizeTexcoord, quantizeGeneric, compressionLevel (the flags of hfdraco_encoder).
 //   returns: Uint8Array (the .drc stream) with a `report` property.
@@ -75,7 +75,7 @@ function hfeOptionValues(options) {
       case 'psnr': v = hfeNumber(key, v, function (x) { return x > 0 && x < 300; }, 'dB in (0, 300)'); break;
       case 'splitAngle': case 'mergeAngle': v = hfeNumber(key, v, function (x) { return x > 0 && x < 90; }, 'an angle in (0, 90) degrees'); break;
       case 'maxPatches': v = hfeInt(key, v, 1, 1000000); break;
-      case 'scale': v = hfeNumber(key, v, function (x) { return x > 0.01 && x <= 16; }, 'a value in (0.01, 16]'); break;
+      case 'scale': v = v === 'auto' ? 0 : hfeNumber(key, v, function (x) { return x > 0.01 && x <= 16; }, '"auto" or a value in (0.01, 16]'); break;
       case 'qualityMetric':
         if (v !== 'points' && v !== 'mls') throw new RangeError('hfdraco encode: option qualityMetric expects "points" or "mls", got ' + JSON.stringify(v));
         v = v === 'mls' ? 1 : 0; break;
@@ -186,6 +186,7 @@ Module['encode'] = function (points, options) {
       targetBitsPerPoint: f(10), targetMet: f(11) !== 0,
       measuredErmsUnits: f(12), measuredPointsUnits: f(13), pointsAgainstMesh: f(14) !== 0,
       psnrMetricUnits: f(15), estimatedHeightRmsUnits: f(16), bboxDiagonal: f(17),
+      samplingScale: f(18), rateSaturated: f(19) !== 0,
       geometryReport: hfeCString(_hfe_geometry_report(job)),
     };
     return out;

@@ -190,7 +190,7 @@ EMSCRIPTEN_KEEPALIVE uint32_t hfe_stream_size(const EncodeJob *job) {
 // 4 container bits, 5 stream header bits, 6 patch header bits, 7 mask bits, 8 wavelet header
 // bits, 9 wavelet bits, 10 target bpp, 11 target met, 12 measured E_rms units, 13 measured
 // points units, 14 points against mesh, 15 psnr metric units, 16 estimated height rms units,
-// 17 bbox diagonal.
+// 17 bbox diagonal, 18 sampling scale used, 19 rate saturated.
 EMSCRIPTEN_KEEPALIVE double hfe_report(const EncodeJob *job, int field) {
   const hfdraco::HeightFieldEncodeReport &r = job->report;
   switch (field) {
@@ -212,6 +212,8 @@ EMSCRIPTEN_KEEPALIVE double hfe_report(const EncodeJob *job, int field) {
     case 15: return r.psnr_metric_units;
     case 16: return r.estimated_height_rms_units;
     case 17: return r.bbox_diagonal;
+    case 18: return r.sampling_scale;
+    case 19: return r.rate_saturated ? 1 : 0;
   }
   return 0;
 }
