@@ -12,8 +12,11 @@ namespace {
 // Brute-force reference for the k-d tree wrapper.
 std::vector<hf::Neighbour> BruteKnn(const hf::PointList &pts, const hf::Vec3 &q, size_t k) {
   std::vector<hf::Neighbour> all;
-  for (size_t i = 0; i < pts.size(); ++i)
-    all.push_back({static_cast<uint32_t>(i), (pts[i] - q).squaredNorm()});
+  for (size_t i = 0; i < pts.size(); ++i) {
+    // Summed in coordinate order, as nanoflann does (Eigen's own reduction order is its own).
+    const hf::Vec3 d = pts[i] - q;
+    all.push_back({static_cast<uint32_t>(i), d.x() * d.x() + d.y() * d.y() + d.z() * d.z()});
+  }
   std::sort(all.begin(), all.end(), [](const hf::Neighbour &a, const hf::Neighbour &b) {
     return a.sq_dist < b.sq_dist || (a.sq_dist == b.sq_dist && a.index < b.index);
   });

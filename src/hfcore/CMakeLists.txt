@@ -37,4 +37,10 @@ target_include_directories(hfcore PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
 target_link_libraries(hfcore PUBLIC Eigen3::Eigen Threads::Threads
                              PRIVATE $<BUILD_INTERFACE:hfdraco_nanoflann>)
+# Scalar Eigen everywhere: SSE packets sum small vectors in another order than scalar code, so
+# the native encoder (SSE2) and the WebAssembly one (no SIMD) took a few different decisions
+# with input normals (web/tests/node_encoder_test.mjs). PUBLIC: every translation unit that
+# shares Eigen types with hfcore must agree on it (alignment). No measurable cost (dragon_res2
+# at 2 bpp: 3.46 s against 3.46-3.58 s CPU).
+target_compile_definitions(hfcore PUBLIC EIGEN_DONT_VECTORIZE)
 hfdraco_target_defaults(hfcore)

@@ -141,11 +141,9 @@ function firstDifference(a, b) {
   return a.length === b.length ? -1 : n;
 }
 
-// exact: the same bytes. Not for inputs with normals: the partition then compares normal-cone
-// angles (std::acos) of the input normals against its thresholds, and glibc's acos (native)
-// and musl's (emscripten) differ in the last bit for about 2 % of arguments, which flips a
-// few splits (a few points differ; README "Web"). Those only check the same count and size
-// within 1 %.
+// exact: the same bytes (both builds use scalar Eigen: with SSE packets the native build summed
+// small vectors in another order and, with input normals, took a few other decisions). The
+// non-exact mode only checks the same count and size within 1 %.
 function compareEncoders(label, plyFile, points, options, asPointCloud = false, exact = true) {
   const before = encoder.heapInUse();
   const t0 = performance.now();
@@ -163,7 +161,7 @@ function compareEncoders(label, plyFile, points, options, asPointCloud = false, 
     const b = decoder.decode(native);
     check(a.pointCount === b.pointCount && Math.abs(wasm.length - native.length) <= 0.01 * native.length,
       `${label}: WebAssembly ${a.pointCount} points in ${wasm.length} bytes, native ${b.pointCount} points in ${native.length} bytes`);
-    if (at >= 0) console.log(`${label}: note: streams differ from byte ${at} (${wasm.length} vs ${native.length} bytes; libm acos)`);
+    if (at >= 0) console.log(`${label}: note: streams differ from byte ${at} (${wasm.length} vs ${native.length} bytes)`);
   }
   const r = wasm.report;
   check(r.fileBytes === wasm.length, `${label}: report.fileBytes ${r.fileBytes} != ${wasm.length}`);
@@ -212,7 +210,7 @@ writePly(colouredFile, { positions: surface.positions, colors });
 compareEncoders('surface with colours', colouredFile, { positions: surface.positions, colors: readPly(fs.readFileSync(colouredFile)).colors },
   { compressionLevel: 5 });
 const withAttributes = compareEncoders('surface with normals and colours', attributedFile,
-  { positions: attributed.positions, normals: attributed.normals, colors: attributed.colors }, { quantizeNormal: 10 }, false, false);
+  { positions: attributed.positions, normals: attributed.normals, colors: attributed.colors }, { quantizeNormal: 10 }, false, true);
 {
   const decoded = decoder.decode(withAttributes);
   check(decoded.attributes.NORMAL instanceof Float32Array && decoded.attributes.COLOR_0 instanceof Uint8Array,
