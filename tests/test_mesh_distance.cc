@@ -2,6 +2,7 @@
 // their report by hfdraco_metrics.
 #include "hfcore/mesh_distance.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -273,6 +274,44 @@ TEST(MeshDistance, DegenerateFacesAreSkippedAndBadMeshesRefused) {
   EXPECT_TRUE(std::isnan(mesh.SquaredDistance(Vec3(0, std::nan(""), 0))));
 }
 
+// Line crossings: a line through the cube crosses two opposite sides at the expected t, with
+// the faces' winding normals; the t range cuts; a line through a shared edge is not lost; a
+// line in a face's plane or outside the cube, and a non-finite one, cross nothing.
+TEST(MeshDistance, LineHitsFindTheCrossings) {
+  const TriangleMeshDistance cube = BuildOrDie(Cube());
+  std::vector<TriangleMeshDistance::LineHit> hits;
+  cube.LineHits(Vec3(0.3, 0.6, -1.0), Vec3(0, 0, 1), -10.0, 10.0, &hits);
+  ASSERT_EQ(hits.size(), 2u);
+  std::sort(hits.begin(), hits.end(),
+            [](const auto &a, const auto &b) { return a.t < b.t; });
+  EXPECT_NEAR(hits[0].t, 1.0, 1e-12);  // z = 0
+  EXPECT_NEAR(hits[1].t, 2.0, 1e-12);  // z = 1
+  EXPECT_NEAR(std::abs(hits[0].normal.z()), 1.0, 1e-12);
+  EXPECT_NEAR(hits[0].normal.dot(hits[1].normal), -1.0, 1e-12);  // the cube's faces are wound
+                                                                  // consistently: opposite sides
+  hits.clear();
+  cube.LineHits(Vec3(0.3, 0.6, -1.0), Vec3(0, 0, 1), 1.5, 10.0, &hits);
+  ASSERT_EQ(hits.size(), 1u);
+  EXPECT_NEAR(hits[0].t, 2.0, 1e-12);
+
+  // Along the diagonal of the bottom side (the edge its two triangles share).
+  hits.clear();
+  cube.LineHits(Vec3(0.5, 0.5, 2.0), Vec3(0, 0, -1), 0.0, 10.0, &hits);
+  ASSERT_GE(hits.size(), 2u);
+  for (const auto &h : hits) EXPECT_TRUE(std::abs(h.t - 1.0) < 1e-12 || std::abs(h.t - 2.0) < 1e-12);
+
+  hits.clear();
+  cube.LineHits(Vec3(-1.0, 0.5, 0.0), Vec3(1, 0, 0), -10.0, 10.0, &hits);  // in the plane z = 0
+  for (const auto &h : hits) EXPECT_FALSE(std::abs(h.normal.z()) > 0.5) << h.t;
+  hits.clear();
+  cube.LineHits(Vec3(2.0, 2.0, -1.0), Vec3(0, 0, 1), -10.0, 10.0, &hits);
+  EXPECT_TRUE(hits.empty());
+  cube.LineHits(Vec3(0.5, std::nan(""), 0.0), Vec3(0, 0, 1), -10.0, 10.0, &hits);
+  EXPECT_TRUE(hits.empty());
+  TriangleMeshDistance().LineHits(Vec3(0, 0, 0), Vec3(0, 0, 1), -1.0, 1.0, &hits);
+  EXPECT_TRUE(hits.empty());
+}
+
 TEST(MeshDistance, AgreesWithBruteForce) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -398,8 +437,18 @@ TEST(MeshMetrics, CubeShiftedAlongNormals) {
   EXPECT_EQ(e.e_mesh_border_fraction, 0.0);
   EXPECT_NEAR(e.e_mesh_rms, d, 1e-12);
   EXPECT_NEAR(e.e_mesh_max, d, 1e-12);
-  EXPECT_EQ(e.e_mesh_sym, std::max(e.e_mesh_rms, e.rms_original_to_decoded));
-  EXPECT_GT(e.rms_original_to_decoded, 0.5 * d);
+  EXPECT_EQ(e.e_mesh_sym, std::max(e.e_mesh_rms, e.e_mesh_reverse));
+  // The reverse term measures the original points themselves (they lie on the mesh), not
+  // their MLS projections: the raw-sample MLS term.
+  hf::MetricsOptions raw = options;
+  raw.mls_sampling = hf::MlsSampling::kRawPoints;
+  const hf::StatusOr<hf::GeometryErrors> raw_result =
+      hf::ComputeGeometryErrors(box.points, decoded, raw);
+  ASSERT_TRUE(raw_result.ok());
+  EXPECT_EQ(e.e_mesh_reverse, raw_result.value().rms_original_to_decoded);
+  EXPECT_EQ(raw_result.value().e_mesh_reverse, e.e_mesh_reverse);
+  EXPECT_GT(e.e_mesh_reverse, 0.5 * d);
+  EXPECT_NEAR(e.e_mesh_reverse_units, e.e_mesh_reverse / (1e-4 * e.bbox_diagonal), 1e-9);
   const double unit = 1e-4 * e.bbox_diagonal;
   EXPECT_NEAR(e.e_mesh_rms_units, e.e_mesh_rms / unit, 1e-9);
   EXPECT_NEAR(e.e_mesh_max_units, e.e_mesh_max / unit, 1e-9);
@@ -523,7 +572,12 @@ TEST(MeshMetricsTool, ReportsMeshErrorForMeshInput) {
   EXPECT_EQ(JsonValue(json.output, "e_mesh_border_points"), 0.0);  // above the border is not past it
   const double sym = JsonValue(json.output, "e_mesh_sym");
   EXPECT_EQ(sym, std::max(JsonValue(json.output, "e_mesh_rms"),
-                          JsonValue(json.output, "rms_original_to_decoded")));
+                          JsonValue(json.output, "e_mesh_reverse")));
+  const hftest::CommandResult raw = hftest::RunCommand(tool + " -json -raw_points " + dir +
+                                                       "/mesh.ply " + dir + "/decoded.ply");
+  ASSERT_EQ(raw.exit_code, 0) << raw.output;
+  EXPECT_EQ(JsonValue(json.output, "e_mesh_reverse"),
+            JsonValue(raw.output, "rms_original_to_decoded"));
   const double diagonal = JsonValue(json.output, "bbox_diagonal");
   EXPECT_NEAR(JsonValue(json.output, "e_mesh_sym_units"), sym / (1e-4 * diagonal), 1e-6);
   EXPECT_NEAR(JsonValue(json.output, "e_mesh_sym_psnr"), 20 * std::log10(diagonal / sym), 1e-6);

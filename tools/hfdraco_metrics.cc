@@ -142,9 +142,10 @@ void PrintJson(const std::string &original_path, const std::string &decoded_path
   if (e.has_mesh) {
     std::printf("\"mesh_faces\": %zu, \"mesh_faces_skipped\": %zu, ", e.mesh_faces,
                 e.mesh_faces_skipped);
-    std::printf("\"e_mesh_rms\": %s, \"e_mesh_max\": %s, \"e_mesh_sym\": %s, ",
+    std::printf("\"e_mesh_rms\": %s, \"e_mesh_max\": %s, \"e_mesh_reverse\": %s, \"e_mesh_sym\": %s, ",
                 JsonNumber(e.e_mesh_rms).c_str(), JsonNumber(e.e_mesh_max).c_str(),
-                JsonNumber(e.e_mesh_sym).c_str());
+                JsonNumber(e.e_mesh_reverse).c_str(), JsonNumber(e.e_mesh_sym).c_str());
+    std::printf("\"e_mesh_reverse_units\": %s, ", JsonNumber(e.e_mesh_reverse_units).c_str());
     std::printf("\"e_mesh_rms_units\": %s, \"e_mesh_max_units\": %s, \"e_mesh_sym_units\": %s, ",
                 JsonNumber(e.e_mesh_rms_units).c_str(), JsonNumber(e.e_mesh_max_units).c_str(),
                 JsonNumber(e.e_mesh_sym_units).c_str());
@@ -200,7 +201,10 @@ void PrintReport(const std::string &original_path, const std::string &decoded_pa
                 100.0 * static_cast<double>(e.e_mesh_border_points) /
                     static_cast<double>(e.decoded_points),
                 100.0 * e.e_mesh_border_fraction);
-    std::printf("  e_mesh_sym = max(e_mesh rms, d(original -> MLS of decoded)):\n");
+    std::printf("  reverse (original vertices -> MLS of decoded):\n");
+    std::printf("                                  %.6e  (%.4f units)\n", e.e_mesh_reverse,
+                e.e_mesh_reverse_units);
+    std::printf("  e_mesh_sym = max(e_mesh rms, reverse):\n");
     std::printf("                                  %.6e  (%.4f units)  PSNR %s dB\n", e.e_mesh_sym,
                 e.e_mesh_sym_units, Db(e.e_mesh_sym_psnr).c_str());
   } else if (!mesh_note.empty()) {

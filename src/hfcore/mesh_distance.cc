@@ -347,6 +347,70 @@ MeshClosestPoint TriangleMeshDistance::ClosestPointNear(const Vec3 &q, uint32_t 
   return result;
 }
 
+namespace {
+
+// Whether the segment origin + t * direction, t in [t_min, t_max], meets the box (slab test;
+// the float box is already rounded outwards).
+bool SegmentMeetsBox(const Vec3 &origin, const Vec3 &direction, double t_min, double t_max,
+                     const float *lo, const float *hi) {
+  for (int k = 0; k < 3; ++k) {
+    if (direction[k] == 0.0) {
+      if (origin[k] < lo[k] || origin[k] > hi[k]) return false;
+      continue;
+    }
+    const double inv = 1.0 / direction[k];
+    double t0 = (lo[k] - origin[k]) * inv, t1 = (hi[k] - origin[k]) * inv;
+    if (t0 > t1) std::swap(t0, t1);
+    t_min = std::max(t_min, t0);
+    t_max = std::min(t_max, t1);
+    if (t_min > t_max) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void TriangleMeshDistance::LineHits(const Vec3 &origin, const Vec3 &direction, double t_min,
+                                    double t_max, std::vector<LineHit> *hits) const {
+  if (triangles_.empty() || !IsFinite(origin) || !IsFinite(direction) || !std::isfinite(t_min) ||
+      !std::isfinite(t_max) || !(t_min <= t_max)) {
+    return;
+  }
+  // Möller–Trumbore with a relative tolerance on the barycentric bounds, so that a line
+  // through a shared edge is not lost between its two faces by rounding.
+  constexpr double kEdgeSlack = 1e-12;
+  uint32_t stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node &node = nodes_[stack[--top]];
+    if (!SegmentMeetsBox(origin, direction, t_min, t_max, node.lo, node.hi)) continue;
+    if (node.count == 0) {
+      stack[top++] = node.first;
+      stack[top++] = static_cast<uint32_t>(&node - nodes_.data()) + 1;
+      continue;
+    }
+    for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+      const Triangle &tri = triangles_[i];
+      const Vec3 p = direction.cross(tri.ac);
+      const double det = tri.ab.dot(p);
+      const Vec3 normal = tri.ab.cross(tri.ac);
+      // Parallel to the plane (within rounding): the line grazes or misses the face.
+      if (!(std::abs(det) > 1e-12 * normal.norm() * direction.norm())) continue;
+      const double inv = 1.0 / det;
+      const Vec3 s = origin - tri.a;
+      const double u = s.dot(p) * inv;
+      if (u < -kEdgeSlack || u > 1.0 + kEdgeSlack) continue;
+      const Vec3 q = s.cross(tri.ab);
+      const double v = direction.dot(q) * inv;
+      if (v < -kEdgeSlack || u + v > 1.0 + kEdgeSlack) continue;
+      const double t = tri.ac.dot(q) * inv;
+      if (t < t_min || t > t_max) continue;
+      hits->push_back({t, normal.normalized(), tri.face});
+    }
+  }
+}
+
 double TriangleMeshDistance::Distance(const Vec3 &q) const {
   return std::sqrt(SquaredDistance(q));
 }

@@ -68,6 +68,18 @@ class TriangleMeshDistance {
   static constexpr uint32_t kNoHint = 0xffffffffu;
   MeshClosestPoint ClosestPointNear(const Vec3 &q, uint32_t *hint) const;
 
+  // Where the line origin + t * direction crosses the mesh for t in [t_min, t_max]: appends
+  // one LineHit per crossed triangle (a crossing through a shared edge may appear once per
+  // face), in no particular order. Triangles the line runs within (parallel, in their plane)
+  // give no hit. A non-finite argument gives none.
+  struct LineHit {
+    double t;
+    Vec3 normal;  // unit normal of the crossed face, by its winding (b - a) x (c - a)
+    uint32_t face;
+  };
+  void LineHits(const Vec3 &origin, const Vec3 &direction, double t_min, double t_max,
+                std::vector<LineHit> *hits) const;
+
  private:
   // One usable triangle.
   struct Triangle {

@@ -183,7 +183,7 @@ StatusOr<GeometryErrors> ComputeGeometryErrors(const PointList &original, const 
   }
 
   // The MLS surfaces own k-d trees; the MPEG measures reuse them when both are computed.
-  // The reverse term of e_mesh_sym is the MLS term d(S, Ŝ).
+  // The reverse term of e_mesh_sym is an MLS term: the original vertices to S(P̂).
   const bool need_surfaces = options.compute_mls || e.has_mesh;
   std::unique_ptr<MlsSurface> original_surface, decoded_surface;
   std::unique_ptr<KdTree3> original_tree, decoded_tree;
@@ -212,18 +212,19 @@ StatusOr<GeometryErrors> ComputeGeometryErrors(const PointList &original, const 
   }
 
   if (e.has_mesh) {
-    if (!options.compute_mls) {
-      e.rms_original_to_decoded =
-          RmsSurfaceDistance(*original_surface, *decoded_surface, options.mls_sampling, threads,
-                             &e.mls_failures_original);
-    }
+    e.e_mesh_reverse =
+        options.compute_mls && options.mls_sampling == MlsSampling::kRawPoints
+            ? e.rms_original_to_decoded
+            : RmsSurfaceDistance(*original_surface, *decoded_surface, MlsSampling::kRawPoints,
+                                 threads, nullptr);
     const PointsToMeshDistance to_mesh = MeasurePointsToMesh(*mesh, decoded, threads);
     const double unit = 1e-4 * e.bbox_diagonal;
     e.e_mesh_rms = to_mesh.rms;
     e.e_mesh_max = to_mesh.max;
     e.e_mesh_border_points = to_mesh.border_points;
     e.e_mesh_border_fraction = to_mesh.border_fraction;
-    e.e_mesh_sym = std::max(e.e_mesh_rms, e.rms_original_to_decoded);
+    e.e_mesh_sym = std::max(e.e_mesh_rms, e.e_mesh_reverse);
+    e.e_mesh_reverse_units = e.e_mesh_reverse / unit;
     e.e_mesh_rms_units = e.e_mesh_rms / unit;
     e.e_mesh_max_units = e.e_mesh_max / unit;
     e.e_mesh_sym_units = e.e_mesh_sym / unit;

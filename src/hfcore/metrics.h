@@ -70,14 +70,16 @@ struct GeometryErrors {
   double hausdorff_decoded_to_original = 0, hausdorff_original_to_decoded = 0;
   // Exact mesh error, only where the original is a mesh with usable faces (has_mesh):
   // e_mesh_rms / e_mesh_max = RMS / max over the decoded points of their exact distance to the
-  // original triangles; e_mesh_sym = max(e_mesh_rms, rms_original_to_decoded), the reverse term
-  // being the MLS one above (original samples to the decoded points' MLS surface; computed
-  // for this even when compute_mls is false). *_units in 1e-4 d_B, PSNR = 20 log10(d_B / e).
+  // original triangles; e_mesh_reverse = RMS over the original vertices (which lie on the mesh)
+  // of their distance to the MLS surface of the decoded points, the vertices themselves and not
+  // their MLS projections (those are off the mesh by the original MLS surface's own error);
+  // e_mesh_sym = max(e_mesh_rms, e_mesh_reverse). *_units in 1e-4 d_B, PSNR = 20 log10(d_B / e).
   bool has_mesh = false;
   size_t mesh_faces = 0;          // faces used
   size_t mesh_faces_skipped = 0;  // degenerate faces (repeated index, zero area)
-  double e_mesh_rms = 0, e_mesh_max = 0, e_mesh_sym = 0;
-  double e_mesh_rms_units = 0, e_mesh_max_units = 0, e_mesh_sym_units = 0;
+  double e_mesh_rms = 0, e_mesh_max = 0, e_mesh_reverse = 0, e_mesh_sym = 0;
+  double e_mesh_rms_units = 0, e_mesh_max_units = 0, e_mesh_reverse_units = 0,
+         e_mesh_sym_units = 0;
   double e_mesh_rms_psnr = 0, e_mesh_sym_psnr = 0;
   // Decoded points beyond an open border of the mesh (their closest point is on a border edge
   // or vertex: past a hole or a scan border), and their share of the squared e_mesh.
