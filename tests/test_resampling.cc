@@ -9,6 +9,7 @@
 #include "hfcore/geometry/mls.h"
 #include "hfcore/geometry/neighbours.h"
 #include "hfcore/geometry/resampling.h"
+#include "hfcore/mesh_distance.h"
 #include "hfcore/patch.h"
 #include "util/surfaces.h"
 
@@ -343,6 +344,57 @@ TEST(Resampling, DropsCellsOutsideTheSurface) {
         EXPECT_EQ(grid.heights[f.CellIndex(i, j)], 0.0);
       }
     }
+  }
+}
+
+// A coarse mesh with a sharp ridge: the MLS surface of its vertices rounds the ridge off by
+// more than half a cell, so the Newton steps onto the closest triangle are refused there; the
+// line's crossing of the mesh still puts every kept cell on the mesh, and no more cells are
+// lost than without the mesh.
+TEST(Resampling, CellsLandOnTheMeshWhereTheMlsSurfaceMissesIt) {
+  hf::TriangleMesh mesh;
+  const int n = 11;
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) mesh.vertices.emplace_back(0.1 * i, 0.1 * j, i == 5 ? 0.1 : 0.0);
+  }
+  for (uint32_t j = 0; j + 1 < n; ++j) {
+    for (uint32_t i = 0; i + 1 < n; ++i) {
+      const uint32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
+      mesh.faces.push_back({a, b, d});
+      mesh.faces.push_back({a, d, c});
+    }
+  }
+  const auto distance = hf::TriangleMeshDistance::Build(mesh);
+  ASSERT_TRUE(distance.ok());
+  const PointList &points = mesh.vertices;
+  const PointList normals(points.size(), Vec3(0, 0, 1));
+  std::vector<uint32_t> cluster(points.size());
+  for (uint32_t i = 0; i < cluster.size(); ++i) cluster[i] = i;
+  const hf::MlsSurface surface(points);
+  hf::PatchFrame f;
+  f.origin = Vec3(0.1, 0.1, 0.0);
+  f.cell_size = 0.02;
+  f.width = f.height = 40;  // [0.1, 0.9]^2: away from the mesh's outer border
+  const std::vector<uint8_t> all(f.cell_count(), 1);
+  const double diagonal = hf::ComputeBoundingBox(points).diagonal();
+  auto on_mls = hf::ResamplePatch(f, all, surface, points, normals, cluster, 0.1, diagonal, {}, 2);
+  auto on_mesh = hf::ResamplePatch(f, all, surface, points, normals, cluster, 0.1, diagonal, {}, 2,
+                                   &distance.value());
+  ASSERT_TRUE(on_mls.ok() && on_mesh.ok());
+  double mls_worst = 0.0;
+  for (size_t c = 0; c < f.cell_count(); ++c) {
+    if (!on_mls.value().mask[c]) continue;
+    const int i = int(c % f.width), j = int(c / f.width);
+    mls_worst = std::max(mls_worst, distance.value().Distance(f.PointAt(i, j, on_mls.value().heights[c])));
+  }
+  EXPECT_GT(mls_worst, 0.5 * f.cell_size);  // the case the crossings are for
+  const hf::ResampledGrid &grid = on_mesh.value();
+  EXPECT_EQ(grid.counts.on_mesh, grid.counts.resampled);
+  EXPECT_GE(grid.counts.resampled, on_mls.value().counts.resampled);
+  for (size_t c = 0; c < f.cell_count(); ++c) {
+    if (!grid.mask[c]) continue;
+    const int i = int(c % f.width), j = int(c / f.width);
+    EXPECT_LT(distance.value().Distance(f.PointAt(i, j, grid.heights[c])), 1e-9) << i << "," << j;
   }
 }
 

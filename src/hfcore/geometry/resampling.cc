@@ -16,7 +16,8 @@ enum class CellOutcome : uint8_t {
   kNotConverged,
   kNonFinite,
   kOutside,
-  kSteep
+  kSteep,
+  kOffMesh
 };
 
 bool IsFinite(const Vec3 &p) {
@@ -32,6 +33,7 @@ void ResamplingCounts::Add(const ResamplingCounts &o) {
   non_finite += o.non_finite;
   outside += o.outside;
   steep += o.steep;
+  off_mesh += o.off_mesh;
   projections += o.projections;
   on_mesh += o.on_mesh;
 }
@@ -82,8 +84,13 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
   std::vector<uint8_t> approximate(cells, 0), snapped(cells, 0);
   const bool use_mesh = mesh != nullptr && !mesh->empty();
   const double mesh_tolerance = 1e-9 * bbox_diagonal;
+  // How far from the MLS height a line crossing of the mesh is still this cell's sample.
+  const double line_reach = std::max(density, 2.0 * frame.cell_size);
+  // A crease cell off the mesh by more than this has no sample of it either.
+  const double crease_reach2 = 0.0625 * frame.cell_size * frame.cell_size;
   ParallelForRange(cells, threads, 256, [&](size_t begin, size_t end) {
     uint32_t hint = TriangleMeshDistance::kNoHint;
+    std::vector<TriangleMeshDistance::LineHit> hits;
     for (size_t cell = begin; cell < end; ++cell) {
       if (!mask[cell]) continue;
       const int i = static_cast<int>(cell % frame.width);
@@ -100,6 +107,7 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
         const double start = (p - centre).dot(np) / cross;
         if (std::abs(start - h) <= 2.0 * frame.cell_size) h = start;
       }
+      const double start_h = h;
 
       CellOutcome result = CellOutcome::kNotConverged;
       Vec3 surface_normal = Vec3::Zero();
@@ -137,6 +145,7 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
         h = best_h;
         surface_normal = best_normal;
       }
+      double crease_h = std::numeric_limits<double>::quiet_NaN();
       if (result == CellOutcome::kResampled && use_mesh) {
         // Onto the mesh along the cell's line: the plane of the closest triangle is crossed
         // exactly in one step when the closest point is inside that triangle.
@@ -156,15 +165,52 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
           hm += len / along;
           if (!std::isfinite(hm)) break;
         }
-        if (!done) {
-          // Not converged (an edge or vertex of a crease): the nearest of the last iterates.
-          const Vec3 x = frame.PointAt(i, j, hm);
-          done = std::isfinite(hm) && mesh->ClosestPointNear(x, &hint).sq_distance <=
-                                          mesh->ClosestPointNear(frame.PointAt(i, j, h), &hint).sq_distance;
-        }
         if (done && std::abs(hm - h) <= 0.5 * frame.cell_size) {
           h = hm;
           snapped[cell] = 1;
+        } else if (!done && std::isfinite(hm) && std::abs(hm - h) <= 0.5 * frame.cell_size) {
+          // Not converged (an edge or vertex of a crease): the nearer of the last iterate and
+          // the MLS height, unless a line crossing below does better.
+          const Vec3 x = frame.PointAt(i, j, hm);
+          if (mesh->ClosestPointNear(x, &hint).sq_distance <=
+              mesh->ClosestPointNear(frame.PointAt(i, j, h), &hint).sq_distance) {
+            crease_h = hm;
+          }
+        }
+      }
+      if (use_mesh && !snapped[cell] && result != CellOutcome::kNonFinite) {
+        // The MLS surface missed the mesh by more than half a cell (thin parts, coarse meshes)
+        // or did not converge: where the line crosses the mesh near the MLS height (or the
+        // start) on a face turned like the patch, that crossing is the sample.
+        const double h0 = result == CellOutcome::kResampled ? h
+                          : std::isfinite(best_offset)      ? best_h
+                                                            : start_h;
+        hits.clear();
+        mesh->LineHits(frame.PointAt(i, j, 0.0), frame.n, h0 - line_reach, h0 + line_reach, &hits);
+        double best_gap = std::numeric_limits<double>::infinity();
+        for (const TriangleMeshDistance::LineHit &hit : hits) {
+          const double gap = std::abs(hit.t - h0);
+          if (!(gap < best_gap)) continue;
+          const Vec3 x = frame.PointAt(i, j, hit.t);
+          Vec3 n = hit.normal;
+          if (n.dot(normals[surface.tree().Nearest(x).index]) < 0.0) n = -n;
+          if (n.dot(axis) < min_facing) continue;
+          best_gap = gap;
+          h = hit.t;
+          surface_normal = n;
+        }
+        if (std::isfinite(best_gap)) {
+          result = CellOutcome::kResampled;
+          approximate[cell] = 0;
+          snapped[cell] = 1;
+        } else if (std::isfinite(crease_h) &&
+                   mesh->ClosestPointNear(frame.PointAt(i, j, crease_h), &hint).sq_distance <=
+                       crease_reach2) {
+          h = crease_h;
+        } else if (result == CellOutcome::kResampled) {
+          // No crossing near: the MLS surface bridges a gap the mesh leaves (between thin
+          // parts, past a border); no sample of the mesh belongs here.
+          result = CellOutcome::kOffMesh;
         }
       }
       if (result == CellOutcome::kResampled) {
@@ -205,6 +251,9 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
         break;
       case CellOutcome::kSteep:
         ++out.counts.steep;
+        break;
+      case CellOutcome::kOffMesh:
+        ++out.counts.off_mesh;
         break;
     }
   }

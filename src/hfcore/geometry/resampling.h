@@ -47,9 +47,10 @@ struct ResamplingCounts {
   size_t non_finite = 0;     // dropped: the iteration produced inf/nan
   size_t outside = 0;        // dropped: too far from the cluster
   size_t steep = 0;          // dropped: surface steeper than max_normal_angle_degrees
+  size_t off_mesh = 0;       // dropped: no crossing of the reference mesh near the MLS height
   size_t projections = 0;    // MLS projections computed (cost measure)
   size_t on_mesh = 0;        // of the kept cells, moved onto the reference mesh
-  size_t dropped() const { return not_converged + non_finite + outside + steep; }
+  size_t dropped() const { return not_converged + non_finite + outside + steep + off_mesh; }
   void Add(const ResamplingCounts &o);
 };
 
@@ -64,8 +65,10 @@ struct ResampledGrid {
 // cluster's mu. Deterministic for any thread count. Errors only for inconsistent arguments.
 // `mesh`, if given and not empty, is the surface the points sample (the input's faces): each
 // cell's height found on the MLS surface is then moved along the cell's line onto the mesh
-// (Newton steps on the closest triangle's plane, at most half a cell), so that the resampled
-// points lie on the original surface rather than on its MLS smoothing.
+// (Newton steps on the closest triangle's plane, at most half a cell; else the line's nearest
+// crossing of a face turned like the patch within max(mu, 2 cells)), so that the resampled
+// points lie on the original surface rather than on its MLS smoothing. Cells with no such
+// crossing are dropped (off_mesh); see docs/geometry.md, "On the mesh".
 StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector<uint8_t> &mask,
                                       const MlsSurface &surface, const PointList &points,
                                       const PointList &normals,
