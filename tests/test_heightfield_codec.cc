@@ -156,6 +156,70 @@ TEST(HeightFieldCodecMesh, PointsMetricUsesTheFaces) {
   EXPECT_LT(points, 0.5 * mls) << points << " vs " << mls;
 }
 
+// -psnr with faces targets e_mesh_sym, as hfdraco_metrics measures it against the mesh: the
+// decoded points to the triangles, and the vertices to the decoded points' MLS surface.
+TEST(HeightFieldCodecMesh, PsnrTargetIsMetInEMeshSym) {
+  const std::unique_ptr<draco::Mesh> mesh = hftest::MakeTorusMesh(96, 48, false, false);
+  hfdraco::HeightFieldEncoderOptions o;
+  o.target_psnr = 72.0;
+  hfdraco::HeightFieldEncodeReport report;
+  draco::EncoderBuffer buffer;
+  ASSERT_TRUE(hfdraco::EncodeHeightField(*mesh, o, &buffer, &report).ok());
+  EXPECT_TRUE(report.points_against_mesh);
+  auto decoded = hfdraco::DecodeBuffer(buffer.data(), buffer.size());
+  ASSERT_TRUE(decoded.ok());
+  const hf::TriangleMesh reference = hfdraco::ExtractTriangleMesh(*mesh).value();
+  hf::MetricsOptions options;
+  options.original_mesh = &reference;
+  const auto e = hf::ComputeGeometryErrors(
+      hfdraco::ExtractPositions(*mesh).value(),
+      hfdraco::ExtractPositions(*decoded.value()).value(), options);
+  ASSERT_TRUE(e.ok()) << e.status().message();
+  ASSERT_TRUE(e.value().has_mesh);
+  // The encoder measures on subsamples: a few tenths of a dB either way.
+  EXPECT_GE(e.value().e_mesh_sym_psnr, 71.7);
+  EXPECT_LE(e.value().e_mesh_sym_psnr, 75.0);
+  if (report.target_met) {
+    EXPECT_NEAR(e.value().e_mesh_sym_units, report.psnr_metric_units,
+                0.1 * report.psnr_metric_units);
+  }
+}
+
+// -scale auto: at a high rate a denser grid than one cell per input point is chosen when it
+// measures better. A torus meshed 32 x 144 is sampled 10x finer around its tube than along
+// it, so one cell per vertex leaves the long faces undersampled (e_mesh_sym 16 units at
+// scale 1, 4 at scale 6). The file meets the target; at 2 bpp the grid stays at one cell
+// per point.
+TEST(HeightFieldCodecMesh, GridDensityIsChosenByTheRate) {
+  const std::unique_ptr<draco::Mesh> mesh = hftest::MakeTorusMesh(32, 144, false, false);
+  const hf::TriangleMesh reference = hfdraco::ExtractTriangleMesh(*mesh).value();
+  const hf::PointList vertices = hfdraco::ExtractPositions(*mesh).value();
+  auto encode = [&](double bpp, double scale, hfdraco::HeightFieldEncodeReport *report) {
+    hfdraco::HeightFieldEncoderOptions o;
+    o.bits_per_point = bpp;
+    o.sampling_scale = scale;
+    draco::EncoderBuffer buffer;
+    EXPECT_TRUE(hfdraco::EncodeHeightField(*mesh, o, &buffer, report).ok());
+    auto decoded = hfdraco::DecodeBuffer(buffer.data(), buffer.size());
+    EXPECT_TRUE(decoded.ok());
+    hf::MetricsOptions options;
+    options.original_mesh = &reference;
+    const auto e = hf::ComputeGeometryErrors(
+        vertices, hfdraco::ExtractPositions(*decoded.value()).value(), options);
+    EXPECT_TRUE(e.ok());
+    return e.ok() ? e.value().e_mesh_sym_units : 1e9;
+  };
+  hfdraco::HeightFieldEncodeReport automatic, single, low;
+  const double e_auto = encode(8.0, 0.0, &automatic);
+  const double e_single = encode(8.0, 1.0, &single);
+  EXPECT_GE(automatic.sampling_scale, 2.0);
+  EXPECT_LT(e_auto, e_single);
+  EXPECT_TRUE(automatic.target_met);
+  EXPECT_LE(automatic.file_bytes, size_t(8.0 * vertices.size() / 8));
+  encode(2.0, 0.0, &low);
+  EXPECT_EQ(low.sampling_scale, 1.0);
+}
+
 TEST_F(HeightFieldCodec, OutputIsDeterministicForAnyThreadCount) {
   hfdraco::HeightFieldEncoderOptions o;
   o.bits_per_point = 1.5;

@@ -104,7 +104,8 @@ const std::vector<HeightFieldFlag> &HeightFieldFlags() {
       {"-scale", "<s>",
        "resampled points per input point (up/down-sampling), or auto\n"
        "                        (default): 1 below 3 bits per point, else the best of\n"
-       "                        1, 1.5, 2 (3 from 10 bpp) for the target, measured.",
+       "                        1, 1.5, 2, 3, 4, 6 up to 0.75 x the bits per point,\n"
+       "                        measured for the target.",
        [](const std::string &v, HeightFieldFlagTarget t) {
          if (v == "auto") {
            t.options->sampling_scale = 0;

@@ -41,7 +41,8 @@ struct HeightFieldEncoderOptions {
   double merge_angle_degrees = 0.0;  // relaxed cone of the merge (c1)
   size_t max_patches = 0;
   // Resampled points per input point (about); 0 = chosen by the rate: 1 below 3 bits per
-  // point, else the best of 1, 1.5, 2 (and 3 from 10 bpp), measured in the quality metric.
+  // point, else the best of 1, 1.5, 2, 3, 4, 6 up to 0.75 x the target bits per point,
+  // measured in the quality metric (docs/geometry.md, "Grid density by rate").
   double sampling_scale = 0.0;
 
   // What -psnr targets and what the resampling optimises for (docs/metrics.md):

@@ -314,8 +314,8 @@ struct QualitySearchResult {
 
 // Both quality figures of a decoded candidate, on subsamples (docs/metrics.md): the paper's
 // E_rms (MLS surface against MLS surface) and the points figure (the decoded points against
-// the reference mesh, or against the input's MLS surface without one), both with the same
-// reverse term d(S, S^).
+// the reference mesh, or against the input's MLS surface without one). The reverse term is
+// d(S, S^) of surface samples, except against a mesh: the vertices themselves (e_mesh_sym).
 struct QualityFigures {
   double mls = 0, points = 0;
 };
@@ -331,12 +331,17 @@ class QualityMeter {
         original_, decoded_surface, hf::MlsSampling::kSurfaceSamples, threads_, nullptr, kSamples);
     const double forward_mls = hf::RmsSurfaceDistance(
         decoded_surface, original_, hf::MlsSampling::kSurfaceSamples, threads_, nullptr, kSamples);
-    const double forward_points =
-        mesh_ != nullptr
-            ? hf::MeasurePointsToMesh(*mesh_, decoded, threads_, nullptr, kSamples).rms
-            : hf::RmsSurfaceDistance(decoded_surface, original_, hf::MlsSampling::kRawPoints,
-                                     threads_, nullptr, kSamples);
-    return {std::max(forward_mls, reverse), std::max(forward_points, reverse)};
+    if (mesh_ == nullptr) {
+      const double forward_points = hf::RmsSurfaceDistance(
+          decoded_surface, original_, hf::MlsSampling::kRawPoints, threads_, nullptr, kSamples);
+      return {std::max(forward_mls, reverse), std::max(forward_points, reverse)};
+    }
+    // e_mesh_sym: the vertices lie on the mesh, so they are measured themselves.
+    const double forward_mesh =
+        hf::MeasurePointsToMesh(*mesh_, decoded, threads_, nullptr, kSamples).rms;
+    const double reverse_vertices = hf::RmsSurfaceDistance(
+        original_, decoded_surface, hf::MlsSampling::kRawPoints, threads_, nullptr, kSamples);
+    return {std::max(forward_mls, reverse), std::max(forward_mesh, reverse_vertices)};
   }
 
  private:
@@ -592,10 +597,12 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   HeightFieldEncodeReport &rep = report ? *report : local_report;
   DRACO_ASSIGN_OR_RETURN(EncoderInput in, PrepareInput(input, options));
   // Grid density by rate (sampling_scale 0): from 3 bits per point a denser grid can pay for
-  // itself (it samples the surface finer and covers unevenly sampled input better), below it
-  // the bits are better spent on the heights. So from 3 bpp the candidates 1, 1.5 and 2 (and
-  // 3 from 10 bpp) are each encoded for the same target and the one whose decoded points
-  // measure best (the quality metric of the options) is kept.
+  // itself (it samples the surface finer, covers unevenly sampled input better, and the MLS
+  // surface of denser decoded points follows the original's detail closer), below it the
+  // bits are better spent on the heights. The candidates are the ladder 1, 1.5, 2, 3, 4, 6 up
+  // to 0.75 times the target in bits per input point (a decoded point needs a bit or more:
+  // measured on bunny, horse, nefertiti and igea from 4 to 14 bpp); they are encoded for the same target from the densest down, and the search stops at the first
+  // that measures worse (in the options' quality metric) than the best so far.
   const double n_in = static_cast<double>(in.input_points);
   const double target_bpp = options.target_bytes > 0
                                 ? 8.0 * static_cast<double>(options.target_bytes) / n_in
@@ -603,8 +610,9 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   std::vector<double> scales = {options.sampling_scale > 0 ? options.sampling_scale : 1.0};
   if (options.sampling_scale <= 0 && options.target_psnr <= 0 && !options.all_bitplanes &&
       target_bpp >= 3.0) {
-    scales = {1.0, 1.5, 2.0};
-    if (target_bpp >= 10.0) scales.push_back(3.0);
+    scales.clear();
+    for (double s : {6.0, 4.0, 3.0, 2.0, 1.5, 1.0})
+      if (s <= std::max(1.5, 0.75 * target_bpp)) scales.push_back(s);
   }
   if (scales.size() == 1) {
     in.codec.geometry.parameterization.sampling_scale = scales[0];
@@ -614,13 +622,27 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   const bool points_metric =
       options.quality_metric == HeightFieldEncoderOptions::QualityMetric::kPoints;
   double best_error = std::numeric_limits<double>::infinity();
-  for (double scale : scales) {
+  double scale_cap = scales.front();
+  for (size_t k = 0; k < scales.size(); ++k) {
+    const double scale = scales[k];
+    if (scale > scale_cap) continue;
     in.codec.geometry.parameterization.sampling_scale = scale;
     draco::EncoderBuffer candidate;
     HeightFieldEncodeReport candidate_report;
     hf::PointList decoded;
     DRACO_RETURN_IF_ERROR(
         EncodeWithInput(input, in, options, &candidate, &candidate_report, &decoded));
+    if (k == 0 && candidate_report.output_points > 0) {
+      // Other attributes (normals, colours) cost bits per decoded point too, a bit per point
+      // each or more, which a denser grid multiplies: the cap counts them in, and a first
+      // candidate above it only served to measure them.
+      constexpr double kContainerBits = 1024;  // Draco header and metadata: not per point
+      const double attribute_bits_per_point =
+          std::max(0.0, static_cast<double>(candidate_report.container_bits) - kContainerBits) /
+          static_cast<double>(candidate_report.output_points);
+      scale_cap = std::max(1.5, 0.75 * target_bpp / (1.0 + 0.75 * attribute_bits_per_point));
+      if (scale > scale_cap) continue;
+    }
     const QualityFigures figures = meter.Measure(decoded);
     const double error = points_metric ? figures.points : figures.mls;
     if (options.log) {
@@ -630,15 +652,14 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
                     error / (1e-4 * candidate_report.bbox_diagonal));
       options.log(line);
     }
-    if (error < best_error) {
-      best_error = error;
-      out->Clear();
-      out->Encode(candidate.data(), candidate.size());
-      rep = std::move(candidate_report);
-      rep.measured_e_rms_units = figures.mls / (1e-4 * rep.bbox_diagonal);
-      rep.measured_points_units = figures.points / (1e-4 * rep.bbox_diagonal);
-      rep.points_against_mesh = in.mesh != nullptr;
-    }
+    if (!(error < best_error)) break;  // past the best density: sparser grids do worse still
+    best_error = error;
+    out->Clear();
+    out->Encode(candidate.data(), candidate.size());
+    rep = std::move(candidate_report);
+    rep.measured_e_rms_units = figures.mls / (1e-4 * rep.bbox_diagonal);
+    rep.measured_points_units = figures.points / (1e-4 * rep.bbox_diagonal);
+    rep.points_against_mesh = in.mesh != nullptr;
   }
   return draco::OkStatus();
 }
