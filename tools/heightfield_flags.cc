@@ -148,7 +148,8 @@ const std::vector<HeightFieldFlag> &HeightFieldFlags() {
       {"-precompensate", "<n>",
        "iterations of the height correction against the MLS smoothing\n"
        "                        of the decoded points (0 = off), default=1 with\n"
-       "                        -quality_metric mls, 0 with points.",
+       "                        -quality_metric mls or a mesh input, 0 for a point\n"
+       "                        cloud with -quality_metric points.",
        IntFlag(0, 8,
                [](int n, hfdraco::HeightFieldEncoderOptions *o) {
                  o->precompensation_iterations = n;

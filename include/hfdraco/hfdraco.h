@@ -66,7 +66,8 @@ struct HeightFieldEncoderOptions {
   int trim_borders = -1;
 
   // Height correction against the MLS smoothing of the decoded points (iterations, 0 = off;
-  // -1 = by the quality metric: 1 for kMls, 0 for kPoints).
+  // -1 = by the quality metric: 1 for kMls and for kPoints against a mesh (the decoded
+  // points' surface then passes closer to the vertices), 0 for kPoints without faces).
   int precompensation_iterations = -1;
 
   // Wavelet: shape-adaptive DWT (default) or the paper's zero padding.

@@ -247,6 +247,14 @@ draco::StatusOr<EncoderInput> PrepareInput(const draco::PointCloud &input,
   // Without faces there is no telling: on, for the scans with holes and edges it is for.
   if (options.trim_borders < 0)
     in.codec.geometry.parameterization.trim_support = in.mesh == nullptr || open_borders >= 1e-3;
+  // Precompensation against a mesh: the points then sit off the faces by up to half a cell,
+  // but the decoded points' MLS surface passes closer to the vertices, which e_mesh_sym's
+  // reverse term measures; the max of the two falls (dragon at 1/2/3 bpp: 3.61/0.96/0.66 ->
+  // 3.62/0.99/0.59, igea 1.18/0.84/0.60 -> 1.20/0.72/0.55, bunny 8 bpp 1.49 -> 1.46). Without
+  // faces the points figure measures the points themselves against the MLS surface: off.
+  if (options.precompensation_iterations < 0 &&
+      options.quality_metric == HeightFieldEncoderOptions::QualityMetric::kPoints)
+    in.codec.precompensation_iterations = in.mesh != nullptr ? 1 : 0;
   if (options.log) {
     in.codec.geometry.on_stage = [log = options.log](const hf::StageTiming &t) {
       char line[128];
