@@ -309,6 +309,35 @@ TEST(HeightFields, DegenerateInputs) {
   }
 }
 
+// A plane scanned in rows (5x denser along them than across): the border trim, whose
+// neighbourhood is a few nearest-neighbour spacings, sees gaps between the rows everywhere,
+// not a border; it would take most of the support, so it is abandoned, and the support
+// covers the square. A plane sampled evenly keeps its trim (nothing to take but the rim).
+TEST(HeightFields, BorderTrimIsAbandonedWhereItFollowsScanRows) {
+  PointList rows;
+  const double along = 0.01, across = 0.05;
+  for (int j = 0; j * across <= 1.0; ++j)
+    for (int i = 0; i * along <= 1.0; ++i) rows.push_back(Vec3(along * i, across * j, 0.0));
+  hf::HeightFieldOptions options;
+  options.threads = 2;
+  ASSERT_TRUE(options.parameterization.trim_support);
+  const hf::HeightFieldResult kept = BuildOrFail(rows, nullptr, options);
+  EXPECT_TRUE(kept.report.trim_abandoned);
+  options.max_trimmed_fraction = 1.0;  // never abandon
+  const hf::HeightFieldResult forced = BuildOrFail(rows, nullptr, options);
+  options.parameterization.trim_support = false;
+  const hf::HeightFieldResult none = BuildOrFail(rows, nullptr, options);
+  options.parameterization.trim_support = true;
+  EXPECT_EQ(kept.report.support_cells, none.report.support_cells);  // abandoned = untrimmed
+  EXPECT_FALSE(forced.report.trim_abandoned);
+  EXPECT_GT(kept.report.support_cells, forced.report.support_cells);
+  EXPECT_NE(hf::FormatReport(kept.report).find("border trim abandoned"), std::string::npos);
+
+  const auto even = hftest::SamplePlane(1.0, 0.02, 0.0);
+  options.max_trimmed_fraction = 0.3;
+  EXPECT_FALSE(BuildOrFail(even.points, &even.normals, options).report.trim_abandoned);
+}
+
 TEST(Resampling, DropsCellsOutsideTheSurface) {
   // A plane cluster, but a grid twice as large as the sampled square: the cells beyond the
   // square must be dropped as "outside", never given a height.

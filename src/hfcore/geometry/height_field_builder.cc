@@ -183,42 +183,63 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
       });
     }
     std::vector<PatchParameterization> params(clusters);
-    std::vector<Status> errors(clusters);
-    ParallelForRange(clusters, threads, 1, [&](size_t begin, size_t end) {
-      for (size_t c = begin; c < end; ++c) {
-        StatusOr<PatchParameterization> p =
-            ParameterizeCluster(points, cluster_set[c].points, cluster_set[c].cone.axis,
-                                options.parameterization, fallback_density, &foreign[c],
-                                &oriented, &surface.tree());
-        if (p.ok())
-          params[c] = std::move(p).value();
-        else
-          errors[c] = p.status();
-      }
-    });
-    for (const Status &s : errors) HF_RETURN_IF_ERROR(s);
-    const size_t first_number = next_patch_number;
     std::vector<PatchFrame> frames(clusters);
-    for (size_t c = 0; c < clusters; ++c) {
-      const size_t number = next_patch_number++;
-      frames[c] = options.adjust_frame ? options.adjust_frame(number, params[c].frame)
-                                       : params[c].frame;
-      const Status valid = frames[c].Validate();
-      if (!valid.ok()) {
-        return InvalidArgument("height-field builder: adjusted frame of patch " +
-                               std::to_string(number) + " is invalid: " + valid.message());
+    std::vector<std::vector<uint8_t>> masks(clusters);
+    const size_t first_number = next_patch_number;
+    auto parameterize = [&](const ParameterizationOptions &popts) -> Status {
+      std::vector<Status> errors(clusters);
+      ParallelForRange(clusters, threads, 1, [&](size_t begin, size_t end) {
+        for (size_t c = begin; c < end; ++c) {
+          StatusOr<PatchParameterization> p =
+              ParameterizeCluster(points, cluster_set[c].points, cluster_set[c].cone.axis, popts,
+                                  fallback_density, &foreign[c], &oriented, &surface.tree());
+          if (p.ok())
+            params[c] = std::move(p).value();
+          else
+            errors[c] = p.status();
+        }
+      });
+      for (const Status &s : errors) HF_RETURN_IF_ERROR(s);
+      for (size_t c = 0; c < clusters; ++c) {
+        const size_t number = first_number + c;
+        frames[c] = options.adjust_frame ? options.adjust_frame(number, params[c].frame)
+                                         : params[c].frame;
+        const Status valid = frames[c].Validate();
+        if (!valid.ok()) {
+          return InvalidArgument("height-field builder: adjusted frame of patch " +
+                                 std::to_string(number) + " is invalid: " + valid.message());
+        }
+      }
+      ParallelForRange(clusters, threads, 1, [&](size_t begin, size_t end) {
+        for (size_t c = begin; c < end; ++c) {
+          const SupportTrim trim = MakeSupportTrim(popts, params[c].density, &foreign[c],
+                                                   &oriented, &surface.tree());
+          masks[c] = ComputeSupportMask(frames[c], points, cluster_set[c].points,
+                                        params[c].support_radius, &trim);
+        }
+      });
+      return Status::Ok();
+    };
+    HF_RETURN_IF_ERROR(parameterize(options.parameterization));
+    if (options.parameterization.trim_support && options.max_trimmed_fraction < 1.0) {
+      // Open borders are a thin band of the support; where the trim takes much more, it
+      // follows gaps of an anisotropic sampling (dragon's scan rows: 39 % of the support,
+      // tripling the mask bits), not borders, and these clusters go untrimmed.
+      size_t kept = 0, full = 0;
+      for (size_t c = 0; c < clusters; ++c) {
+        kept += static_cast<size_t>(std::count(masks[c].begin(), masks[c].end(), 1));
+        const std::vector<uint8_t> untrimmed = ComputeSupportMask(
+            frames[c], points, cluster_set[c].points, params[c].support_radius, nullptr);
+        full += static_cast<size_t>(std::count(untrimmed.begin(), untrimmed.end(), 1));
+      }
+      if (full > 0 && double(full - kept) > options.max_trimmed_fraction * double(full)) {
+        ParameterizationOptions untrimmed = options.parameterization;
+        untrimmed.trim_support = false;
+        HF_RETURN_IF_ERROR(parameterize(untrimmed));
+        report.trim_abandoned = true;
       }
     }
-    std::vector<std::vector<uint8_t>> masks(clusters);
-    ParallelForRange(clusters, threads, 1, [&](size_t begin, size_t end) {
-      for (size_t c = begin; c < end; ++c) {
-        const SupportTrim trim =
-            MakeSupportTrim(options.parameterization, params[c].density, &foreign[c], &oriented,
-                            &surface.tree());
-        masks[c] = ComputeSupportMask(frames[c], points, cluster_set[c].points,
-                                      params[c].support_radius, &trim);
-      }
-    });
+    next_patch_number += clusters;
     if (timed) clock.Done("parameterization");
     for (size_t c = 0; c < clusters; ++c) {
       const Cluster &cluster = cluster_set[c];
@@ -344,14 +365,15 @@ std::string FormatReport(const HeightFieldReport &r) {
                 "reference mesh); "
                 "dropped: %zu not converged, %zu non-finite, %zu outside, %zu steep, %zu off the "
                 "mesh; %.2f "
-                "projections per cell; gap filling: %zu uncovered points, %zu patches\n",
+                "projections per cell; gap filling: %zu uncovered points, %zu patches%s\n",
                 r.support_cells, r.resampled_points,
                 r.input_points ? 100.0 * r.resampled_points / r.input_points : 0.0,
                 r.resampling.approximate, r.resampling.on_mesh,
                 r.resampling.not_converged, r.resampling.non_finite, r.resampling.outside,
                 r.resampling.steep, r.resampling.off_mesh,
                 r.support_cells ? double(r.resampling.projections) / r.support_cells : 0.0,
-                r.gap_points, r.gap_patches);
+                r.gap_points, r.gap_patches,
+                r.trim_abandoned ? "; border trim abandoned: it took too much of the support (sampling gaps, not borders)" : "");
   out += line;
   for (const StageTiming &s : r.stages) {
     std::snprintf(line, sizeof(line), "  %-17s %8.3f s\n", s.stage.c_str(), s.seconds);

@@ -51,6 +51,12 @@ struct HeightFieldOptions {
   // 0.5% of the points carried half of its squared error). 0 rounds = off.
   int gap_fill_rounds = 1;
   double gap_factor = 1.5;
+  // With parameterization.trim_support: if the trim would take more than this fraction of
+  // the clusters' support cells (open borders are a thin band of it: bunny 1.3 %, horse 1.7 %,
+  // nefertiti 21 %), it is following the gaps of an anisotropic sampling rather than borders
+  // (dragon's scan rows: 39 %, mask bits x3) and the clusters are parameterized untrimmed
+  // (HeightFieldReport::trim_abandoned). >= 1 = never.
+  double max_trimmed_fraction = 0.3;
   size_t gap_min_cluster_points = 3;
   // Called once per cluster, in order (patch = 0, 1, ...), with the parameterization's frame;
   // returns the frame to resample on (e.g. its quantized version). The mask is computed from
@@ -83,6 +89,7 @@ struct HeightFieldReport {
   size_t empty_patches_removed = 0;  // clusters whose every cell was dropped
   size_t gap_points = 0;             // uncovered input points found by gap filling
   size_t gap_patches = 0;            // patches added by gap filling
+  bool trim_abandoned = false;       // see HeightFieldOptions::max_trimmed_fraction
   size_t support_cells = 0;
   size_t resampled_points = 0;
   ResamplingCounts resampling;       // totals (dropped cells by reason)

@@ -240,6 +240,43 @@ std::vector<uint8_t> ComputeSupportMask(const PatchFrame &frame, const PointList
           tilt = std::max(0.5, std::abs((*trim->normals)[point_of[near.front().index]].dot(axis)));
         if (DistanceOutsideHull(c, local) > margin * std::min(1.0, tilt)) trimmed.push_back(cell);
       }
+      // A border has the outside beyond it: trimmed cells that no path of trimmed cells joins
+      // to a cell outside the untrimmed support (or to the grid's edge) are sampling gaps
+      // inside the surface, and stay.
+      {
+        std::vector<uint8_t> state(cells, 0);  // 1 trimmed, 2 trimmed and joined to the outside
+        for (size_t cell : trimmed) state[cell] = 1;
+        std::vector<size_t> queue;
+        const int w = frame.width, h = frame.height;
+        auto outside = [&](int i, int j) {
+          return i < 0 || j < 0 || i >= w || j >= h || !mask[size_t(j) * w + i];
+        };
+        for (size_t cell : trimmed) {
+          const int i = static_cast<int>(cell % w), j = static_cast<int>(cell / w);
+          if (outside(i - 1, j) || outside(i + 1, j) || outside(i, j - 1) || outside(i, j + 1)) {
+            state[cell] = 2;
+            queue.push_back(cell);
+          }
+        }
+        for (size_t q = 0; q < queue.size(); ++q) {
+          const size_t cell = queue[q];
+          const int i = static_cast<int>(cell % w), j = static_cast<int>(cell / w);
+          const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
+          for (int k = 0; k < 4; ++k) {
+            const int ni = i + di[k], nj = j + dj[k];
+            if (ni < 0 || nj < 0 || ni >= w || nj >= h) continue;
+            const size_t next = size_t(nj) * w + ni;
+            if (state[next] == 1) {
+              state[next] = 2;
+              queue.push_back(next);
+            }
+          }
+        }
+        size_t kept = 0;
+        for (size_t cell : trimmed)
+          if (state[cell] == 2) trimmed[kept++] = cell;
+        trimmed.resize(kept);
+      }
       // Pinholes are sampling gaps, not borders: a trimmed cell with at least 3 of its 4
       // neighbours in the support stays (cells past a border have at most 2 such neighbours).
       for (size_t cell : trimmed) mask[cell] = 0;
