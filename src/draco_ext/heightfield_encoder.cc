@@ -240,7 +240,16 @@ draco::StatusOr<EncoderInput> PrepareInput(const draco::PointCloud &input,
   in.codec = ToCodecOptions(options);
   double open_borders = 0.0;
   DRACO_ASSIGN_OR_RETURN(in.mesh, ReferenceMesh(input, options, &open_borders));
-  in.codec.geometry.reference_mesh = in.mesh.get();
+  // Heights on the mesh pay from 1.5 bits per point. Below, the coding error exceeds the
+  // mesh's detail under the MLS kernel, and the rougher heights only cost wavelet bits: igea
+  // at 1 bpp, e_mesh_sym 1.195 on the mesh against 1.160 on the MLS surface; at 1.5 bpp they
+  // are even (0.818 / 0.815; dragon 1.674 / 1.695). The mesh still serves the measurements.
+  const double rate_bpp =
+      options.target_bytes > 0
+          ? 8.0 * static_cast<double>(options.target_bytes) / static_cast<double>(in.input_points)
+          : options.bits_per_point;
+  const bool rate_target = options.target_psnr <= 0 && !options.all_bitplanes;
+  if (!(rate_target && rate_bpp < 1.5)) in.codec.geometry.reference_mesh = in.mesh.get();
   // -trim_borders auto: on where the faces show open borders (at least 0.1 % of the edges, as
   // bunny's holes: 0.2 %); on closed surfaces the trim finds no border to stop at but still
   // cuts at thin parts (dragon at 3 bpp: e_mesh_sym 0.55 -> 2.3), so it stays off there.
