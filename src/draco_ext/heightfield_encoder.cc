@@ -32,6 +32,13 @@ draco::Status InvalidParameter(const std::string &message) {
   return draco::Status(draco::Status::INVALID_PARAMETER, message);
 }
 
+// The rate target in bits per input point (-bpp, or -bytes over the distinct input points).
+double TargetBitsPerPoint(const HeightFieldEncoderOptions &o, size_t input_points) {
+  return o.target_bytes > 0
+             ? 8.0 * static_cast<double>(o.target_bytes) / static_cast<double>(input_points)
+             : o.bits_per_point;
+}
+
 draco::Status ValidateOptions(const HeightFieldEncoderOptions &o) {
   int targets = (o.target_bytes > 0) + (o.target_psnr > 0) + o.all_bitplanes;
   if (targets > 1) return InvalidParameter("give only one of a size, a PSNR or all bit planes");
@@ -244,12 +251,9 @@ draco::StatusOr<EncoderInput> PrepareInput(const draco::PointCloud &input,
   // mesh's detail under the MLS kernel, and the rougher heights only cost wavelet bits: igea
   // at 1 bpp, e_mesh_sym 1.195 on the mesh against 1.160 on the MLS surface; at 1.5 bpp they
   // are even (0.818 / 0.815; dragon 1.674 / 1.695). The mesh still serves the measurements.
-  const double rate_bpp =
-      options.target_bytes > 0
-          ? 8.0 * static_cast<double>(options.target_bytes) / static_cast<double>(in.input_points)
-          : options.bits_per_point;
   const bool rate_target = options.target_psnr <= 0 && !options.all_bitplanes;
-  if (!(rate_target && rate_bpp < 1.5)) in.codec.geometry.reference_mesh = in.mesh.get();
+  if (!(rate_target && TargetBitsPerPoint(options, in.input_points) < 1.5))
+    in.codec.geometry.reference_mesh = in.mesh.get();
   // -trim_borders auto: on where the faces show open borders (at least 0.1 % of the edges, as
   // bunny's holes: 0.2 %); on closed surfaces the trim finds no border to stop at but still
   // cuts at thin parts (dragon at 3 bpp: e_mesh_sym 0.55 -> 2.3), so it stays off there.
@@ -618,12 +622,10 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   // surface of denser decoded points follows the original's detail closer), below it the
   // bits are better spent on the heights. The candidates are the ladder 1, 1.5, 2, 3, 4, 6 up
   // to 0.75 times the target in bits per input point (a decoded point needs a bit or more:
-  // measured on bunny, horse, nefertiti and igea from 4 to 14 bpp); they are encoded for the same target from the densest down, and the search stops at the first
-  // that measures worse (in the options' quality metric) than the best so far.
-  const double n_in = static_cast<double>(in.input_points);
-  const double target_bpp = options.target_bytes > 0
-                                ? 8.0 * static_cast<double>(options.target_bytes) / n_in
-                                : options.bits_per_point;
+  // measured on bunny, horse, nefertiti and igea from 4 to 14 bpp); they are encoded for the
+  // same target from the densest down, and the search stops at the first that measures worse
+  // (in the options' quality metric) than the best so far.
+  const double target_bpp = TargetBitsPerPoint(options, in.input_points);
   std::vector<double> scales = {options.sampling_scale > 0 ? options.sampling_scale : 1.0};
   if (options.sampling_scale <= 0 && options.target_psnr <= 0 && !options.all_bitplanes &&
       target_bpp >= 3.0) {

@@ -185,6 +185,7 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
     std::vector<PatchParameterization> params(clusters);
     std::vector<PatchFrame> frames(clusters);
     std::vector<std::vector<uint8_t>> masks(clusters);
+    std::vector<size_t> untrimmed_cells(clusters, 0);
     const size_t first_number = next_patch_number;
     auto parameterize = [&](const ParameterizationOptions &popts) -> Status {
       std::vector<Status> errors(clusters);
@@ -215,7 +216,7 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
           const SupportTrim trim = MakeSupportTrim(popts, params[c].density, &foreign[c],
                                                    &oriented, &surface.tree());
           masks[c] = ComputeSupportMask(frames[c], points, cluster_set[c].points,
-                                        params[c].support_radius, &trim);
+                                        params[c].support_radius, &trim, &untrimmed_cells[c]);
         }
       });
       return Status::Ok();
@@ -228,9 +229,7 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
       size_t kept = 0, full = 0;
       for (size_t c = 0; c < clusters; ++c) {
         kept += static_cast<size_t>(std::count(masks[c].begin(), masks[c].end(), 1));
-        const std::vector<uint8_t> untrimmed = ComputeSupportMask(
-            frames[c], points, cluster_set[c].points, params[c].support_radius, nullptr);
-        full += static_cast<size_t>(std::count(untrimmed.begin(), untrimmed.end(), 1));
+        full += untrimmed_cells[c];
       }
       if (full > 0 && double(full - kept) > options.max_trimmed_fraction * double(full)) {
         ParameterizationOptions untrimmed = options.parameterization;
@@ -373,7 +372,9 @@ std::string FormatReport(const HeightFieldReport &r) {
                 r.resampling.steep, r.resampling.off_mesh,
                 r.support_cells ? double(r.resampling.projections) / r.support_cells : 0.0,
                 r.gap_points, r.gap_patches,
-                r.trim_abandoned ? "; border trim abandoned: it took too much of the support (sampling gaps, not borders)" : "");
+                r.trim_abandoned ? "; border trim abandoned: it took too much of the support "
+                                   "(sampling gaps, not borders)"
+                                 : "");
   out += line;
   for (const StageTiming &s : r.stages) {
     std::snprintf(line, sizeof(line), "  %-17s %8.3f s\n", s.stage.c_str(), s.seconds);

@@ -146,13 +146,15 @@ SupportTrim MakeSupportTrim(const ParameterizationOptions &options, double densi
 
 std::vector<uint8_t> ComputeSupportMask(const PatchFrame &frame, const PointList &points,
                                         const std::vector<uint32_t> &cluster, double radius,
-                                        const SupportTrim *trim) {
+                                        const SupportTrim *trim, size_t *untrimmed_cells) {
   std::vector<uint8_t> mask(frame.cell_count(), 0);
+  if (untrimmed_cells) *untrimmed_cells = 0;
   if (frame.cell_count() == 0 || !(frame.cell_size > 0.0)) return mask;
   const bool trimming = trim != nullptr && (trim->border_margin >= 0.0 || trim->ownership_margin >= 0.0);
   if (!trimming) {
     std::vector<uint8_t> *seen = &mask;  // the mask itself records what has been visited
     ForEachSupportCell(frame, points, cluster, radius, seen, [](size_t) {});
+    if (untrimmed_cells) *untrimmed_cells = static_cast<size_t>(std::count(mask.begin(), mask.end(), 1));
     return mask;
   }
   static const std::vector<uint32_t> kNone;
@@ -166,6 +168,7 @@ std::vector<uint8_t> ComputeSupportMask(const PatchFrame &frame, const PointList
     own_d2[cell] = std::min(own_d2[cell], static_cast<float>(d2));
     if (d2 > 0.0) sectors[cell] |= static_cast<uint8_t>(1u << Octant(-dx, -dy));
   });
+  if (untrimmed_cells) *untrimmed_cells = static_cast<size_t>(std::count(mask.begin(), mask.end(), 1));
   if (!foreign.empty()) {
     foreign_d2.assign(cells, kFar);
     ForEachCellNear(frame, points, foreign, radius, [&](size_t cell, double dx, double dy, double d2) {

@@ -97,10 +97,12 @@ SupportTrim MakeSupportTrim(const ParameterizationOptions &options, double densi
 // Support mask of `frame` (cell_count() entries, row-major): 1 where the cell centre is closer
 // than `radius` to the projection of a cluster point onto the frame's (u, v) plane.
 // With `trim`, cells beyond an open border or owned by a neighbouring cluster are removed
-// (ParameterizationOptions::trim_support).
+// (ParameterizationOptions::trim_support); `untrimmed_cells`, if given, receives the count
+// of support cells before the trim.
 std::vector<uint8_t> ComputeSupportMask(const PatchFrame &frame, const PointList &points,
                                         const std::vector<uint32_t> &cluster, double radius,
-                                        const SupportTrim *trim = nullptr);
+                                        const SupportTrim *trim = nullptr,
+                                        size_t *untrimmed_cells = nullptr);
 
 }  // namespace hf
 

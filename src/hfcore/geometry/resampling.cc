@@ -145,7 +145,7 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
         h = best_h;
         surface_normal = best_normal;
       }
-      double crease_h = std::numeric_limits<double>::quiet_NaN();
+      double crease_h = std::numeric_limits<double>::quiet_NaN(), crease_sq = 0.0;
       if (result == CellOutcome::kResampled && use_mesh) {
         // Onto the mesh along the cell's line: the plane of the closest triangle is crossed
         // exactly in one step when the closest point is inside that triangle.
@@ -171,10 +171,10 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
         } else if (!done && std::isfinite(hm) && std::abs(hm - h) <= 0.5 * frame.cell_size) {
           // Not converged (an edge or vertex of a crease): the nearer of the last iterate and
           // the MLS height, unless a line crossing below does better.
-          const Vec3 x = frame.PointAt(i, j, hm);
-          if (mesh->ClosestPointNear(x, &hint).sq_distance <=
-              mesh->ClosestPointNear(frame.PointAt(i, j, h), &hint).sq_distance) {
+          const double sq = mesh->ClosestPointNear(frame.PointAt(i, j, hm), &hint).sq_distance;
+          if (sq <= mesh->ClosestPointNear(frame.PointAt(i, j, h), &hint).sq_distance) {
             crease_h = hm;
+            crease_sq = sq;
           }
         }
       }
@@ -203,9 +203,7 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
           result = CellOutcome::kResampled;
           approximate[cell] = 0;
           snapped[cell] = 1;
-        } else if (std::isfinite(crease_h) &&
-                   mesh->ClosestPointNear(frame.PointAt(i, j, crease_h), &hint).sq_distance <=
-                       crease_reach2) {
+        } else if (std::isfinite(crease_h) && crease_sq <= crease_reach2) {
           h = crease_h;
         } else if (result == CellOutcome::kResampled) {
           // No crossing near: the MLS surface bridges a gap the mesh leaves (between thin
