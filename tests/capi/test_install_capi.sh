@@ -14,17 +14,28 @@ test -f "$scratch/prefix/include/hfdraco/hfdraco_c.h"
 cmake -S "$consumer_source" -B "$scratch/consumer" -DCMAKE_BUILD_TYPE=Release \
       -DCMAKE_PREFIX_PATH="$scratch/prefix" > /dev/null
 cmake --build "$scratch/consumer" > /dev/null
-libdir="$(dirname "$(find "$scratch/prefix" -name 'libhfdraco_c.so.0' | head -1)")"
+installed_lib="$(find "$scratch/prefix" -name 'libhfdraco_c.so.0' -print -quit)"
+if [ -z "$installed_lib" ]; then echo "test_install_capi: no libhfdraco_c.so.0 installed" >&2; exit 1; fi
+libdir="$(dirname "$installed_lib")"
 LD_LIBRARY_PATH="$libdir" "$scratch/consumer/consumer"
 # The executable must use the installed library, not the build tree's.
-LD_LIBRARY_PATH="$libdir" ldd "$scratch/consumer/consumer" | grep -q "$scratch/prefix/.*libhfdraco_c.so.0"
+# (ldd's output is captured first: under pipefail, grep -q quitting early can SIGPIPE ldd.)
+resolved="$(LD_LIBRARY_PATH="$libdir" ldd "$scratch/consumer/consumer")"
+if ! grep -q "$scratch/prefix/.*libhfdraco_c.so.0" <<< "$resolved"; then
+  echo "test_install_capi: consumer does not load the installed libhfdraco_c.so.0:" >&2
+  echo "$resolved" >&2
+  exit 1
+fi
 
 if [ -z "$python" ] || ! "$python" -c "import numpy" 2>/dev/null; then
   echo "test_install_capi: C consumer passed; Python check skipped (no $python with numpy)"
   exit 0
 fi
-site="$(find "$scratch/prefix" -type d -name hfdraco -path '*dist-packages*' | head -1)"
-test -n "$site" && test -f "$site/_libpath.py" && test ! -e "$site/libhfdraco_c.so"
+site="$(find "$scratch/prefix" -type d -name hfdraco -path '*dist-packages*' -print -quit)"
+if [ -z "$site" ] || [ ! -f "$site/_libpath.py" ] || [ -e "$site/libhfdraco_c.so" ]; then
+  echo "test_install_capi: installed Python package missing, without _libpath.py, or with its own library copy: '$site'" >&2
+  exit 1
+fi
 (cd "$scratch" && PYTHONPATH="$(dirname "$site")" PYTHONDONTWRITEBYTECODE=1 "$python" -c "
 import hfdraco, hfdraco._capi as c, numpy as np, sys
 assert c.lib._name.startswith(sys.argv[1]), c.lib._name
