@@ -11,6 +11,7 @@
 #include "draco_ext/decode.h"
 #include "draco_ext/geometry_io.h"
 #include "draco_ext/point_conversion.h"
+#include "hfcore/encoder.h"
 #include "hfcore/geometry/neighbours.h"
 #include "hfcore/mesh_distance.h"
 #include "hfcore/metrics.h"
@@ -80,13 +81,87 @@ TEST_F(HeightFieldCodec, MeetsTheRateTargetAndErrorFallsWithRate) {
               8 * bytes.size());
     const hf::PointList decoded = Decode(bytes);
     EXPECT_EQ(decoded.size(), report.output_points);
-    EXPECT_NEAR(static_cast<double>(decoded.size()), static_cast<double>(original_->size()),
-                0.05 * original_->size());
+    // A cell per point and scale (below 3 bpp the grid is sparser than the input).
+    EXPECT_NEAR(static_cast<double>(decoded.size()), report.sampling_scale * original_->size(),
+                0.1 * report.sampling_scale * original_->size())
+        << "bpp " << bpp;
+    if (bpp < 3.0) {
+      EXPECT_LT(report.sampling_scale, 1.0) << "bpp " << bpp;
+    }
     const double error = ErrorUnits(*original_, decoded);
     EXPECT_LT(error, previous_error) << "bpp " << bpp;
     previous_error = error;
   }
   EXPECT_LT(previous_error, 5.0);  // 4 bpp on a smooth torus: a few 1e-4 of the diagonal
+}
+
+// Low rates: the grid gets sparser and the frames coarser, so that targets down to a tenth
+// of a bit per point are met within 2 %; below what any grid can reach, the smallest file is
+// written and named.
+TEST_F(HeightFieldCodec, LowRatesAreMetWithSparserGrids) {
+  double previous_error = 1e9, previous_scale = 0;
+  for (double bpp : {0.15, 0.3, 0.6}) {
+    hfdraco::HeightFieldEncoderOptions o;
+    o.bits_per_point = bpp;
+    hfdraco::HeightFieldEncodeReport report;
+    const std::string bytes = Encode(*cloud_, o, &report);
+    const double achieved = 8.0 * bytes.size() / cloud_->num_points();
+    EXPECT_TRUE(report.target_met) << "bpp " << bpp;
+    EXPECT_LE(achieved, bpp) << "bpp " << bpp;
+    EXPECT_GE(achieved, 0.98 * bpp) << "bpp " << bpp;
+    EXPECT_EQ(report.smallest_reachable_bytes, 0u);
+    EXPECT_GE(report.sampling_scale, previous_scale) << "bpp " << bpp;
+    const hf::PointList decoded = Decode(bytes);
+    ASSERT_EQ(decoded.size(), report.output_points);
+    const double error = ErrorUnits(*original_, decoded);
+    EXPECT_LT(error, previous_error) << "bpp " << bpp;
+    previous_error = error;
+    previous_scale = report.sampling_scale;
+  }
+  EXPECT_GT(previous_scale, 0.03);
+  EXPECT_LT(previous_error, 30.0);
+}
+
+TEST_F(HeightFieldCodec, UnreachableTargetWritesAndNamesTheSmallestFile) {
+  hfdraco::HeightFieldEncoderOptions o;
+  o.bits_per_point = 0.005;
+  hfdraco::HeightFieldEncodeReport report;
+  const std::string bytes = Encode(*cloud_, o, &report);
+  EXPECT_FALSE(report.target_met);
+  EXPECT_EQ(report.smallest_reachable_bytes, bytes.size());
+  EXPECT_GT(8.0 * bytes.size() / cloud_->num_points(), 0.005);
+  EXPECT_GE(report.scales_tried, 2u);
+  // No denser grid gives a smaller file.
+  for (double scale : {0.02, 0.05}) {
+    o.sampling_scale = scale;
+    hfdraco::HeightFieldEncodeReport single;
+    const std::string denser = Encode(*cloud_, o, &single);
+    if (scale > report.sampling_scale) {
+      EXPECT_GE(denser.size(), bytes.size()) << scale;
+    }
+  }
+  EXPECT_FALSE(Decode(bytes).empty());
+}
+
+// Coarse frames must still cover their clusters: rounding the corner and the rotation moves
+// the grid by cells, which would lose the points beyond it.
+TEST_F(HeightFieldCodec, CoarseFramesKeepTheirPoints) {
+  size_t resampled[2] = {0, 0};
+  for (int coarse = 0; coarse < 2; ++coarse) {
+    hf::CodecOptions options;
+    options.geometry.gap_fill_rounds = 0;  // which would patch what the frames lose
+    if (coarse) {  // the cell sizes stay exact, so that the cell counts compare
+      options.origin_bits = 8;
+      options.rotation_bits = 8;
+    }
+    auto prepared = hf::PrepareHeightField(*original_, nullptr, options);
+    ASSERT_TRUE(prepared.ok()) << prepared.status().message();
+    resampled[coarse] = prepared.value().resampled_points;
+    EXPECT_EQ(prepared.value().stream.origin_bits, coarse ? 8 : 16);
+  }
+  // Without the covering the torus loses 0.9 % of its cells at these precisions; with it the
+  // grids grow by a cell where rounding turned them and keep 0.8 % more.
+  EXPECT_GE(resampled[1], 0.995 * resampled[0]) << resampled[0];
 }
 
 TEST_F(HeightFieldCodec, ByteTargetIsMet) {
@@ -216,8 +291,14 @@ TEST(HeightFieldCodecMesh, GridDensityIsChosenByTheRate) {
   EXPECT_LT(e_auto, e_single);
   EXPECT_TRUE(automatic.target_met);
   EXPECT_LE(automatic.file_bytes, size_t(8.0 * vertices.size() / 8));
-  encode(2.0, 0.0, &low);
-  EXPECT_EQ(low.sampling_scale, 1.0);
+  // Below 3 bpp a sparser grid: fewer, better-coded heights beat a cell per point.
+  hfdraco::HeightFieldEncodeReport low_single;
+  const double e_low = encode(1.0, 0.0, &low);
+  const double e_low_single = encode(1.0, 1.0, &low_single);
+  EXPECT_LT(low.sampling_scale, 1.0);
+  EXPECT_GE(low.scales_tried, 2u);
+  EXPECT_LT(e_low, e_low_single);
+  EXPECT_TRUE(low.target_met);
 }
 
 TEST_F(HeightFieldCodec, OutputIsDeterministicForAnyThreadCount) {

@@ -150,3 +150,79 @@ TEST(Syntax, FrameQuantizationIsCloseAndOrthonormal) {
 }
 
 }  // namespace
+
+namespace {
+
+// Version 3: coarse cell sizes and exponents coded from a base; version 2 streams still read.
+TEST(Syntax, CoarseCellSizesRoundTripAndVersion2StillParses) {
+  for (int version : {2, 3}) {
+    hf::StreamHeader s = SampleStreamHeader();
+    s.version = static_cast<uint8_t>(version);
+    s.cell_mantissa_bits = version == 3 ? 4 : 12;
+    s.cell_exponent_base = version == 3 ? -10 : 0;
+    s.origin_bits = 10;
+    s.rotation_bits = 9;
+    std::vector<hf::PatchHeader> patches(3);
+    const int exponents[3] = {-10, -12, -7};
+    for (int i = 0; i < 3; ++i) {
+      patches[i].cell_mantissa = static_cast<uint16_t>(version == 3 ? 15 - i : 4095 - i);
+      patches[i].cell_exponent = static_cast<int8_t>(exponents[i]);
+      patches[i].rotation = {-255, 3, 100};
+      patches[i].origin = {1023, 0, 512};
+      patches[i].width = 5;
+      patches[i].height = 7;
+    }
+    s.num_patches = 3;
+    hf::BitWriter w;
+    hf::WriteStreamHeader(s, &w);
+    for (const hf::PatchHeader &p : patches) hf::WritePatchHeader(s, p, &w);
+    hf::BitReader r(w.bytes().data(), w.bytes().size());
+    hf::StreamHeader s2;
+    ASSERT_TRUE(hf::ParseStreamHeader(&r, &s2).ok()) << "version " << version;
+    EXPECT_EQ(s2.version, version);
+    EXPECT_EQ(s2.cell_mantissa_bits, s.cell_mantissa_bits);
+    EXPECT_EQ(s2.cell_exponent_base, s.cell_exponent_base);
+    for (const hf::PatchHeader &p : patches) {
+      hf::PatchHeader p2;
+      ASSERT_TRUE(hf::ParsePatchHeader(s2, &r, &p2).ok());
+      EXPECT_EQ(p2.cell_mantissa, p.cell_mantissa);
+      EXPECT_EQ(p2.cell_exponent, p.cell_exponent);
+      EXPECT_EQ(p2.origin, p.origin);
+      EXPECT_EQ(p2.rotation, p.rotation);
+    }
+  }
+  // A cell size at 4 mantissa bits is within 1/32 of the asked one.
+  hf::StreamHeader s = SampleStreamHeader();
+  s.cell_mantissa_bits = 4;
+  for (double cell : {1e-3, 1.37e-3, 1.99e-3, 0.7}) {
+    hf::PatchHeader p;
+    ASSERT_TRUE(hf::QuantizeFrame(s, hf::Vec3(0, 1, 4), hf::Vec3::UnitX(), hf::Vec3::UnitY(),
+                                  hf::Vec3::UnitZ(), cell, 4, 4, &p)
+                    .ok());
+    EXPECT_LT(p.cell_mantissa, 16);
+    EXPECT_NEAR(hf::DequantizeFrame(s, p).cell_size, cell, cell / 32.0) << cell;
+  }
+}
+
+TEST(Syntax, UnknownVersionsAndMantissaBitsAreRejected) {
+  for (int version : {1, 4}) {
+    hf::StreamHeader s = SampleStreamHeader();
+    s.version = static_cast<uint8_t>(version);
+    hf::BitWriter w;
+    hf::WriteStreamHeader(s, &w);
+    hf::BitReader r(w.bytes().data(), w.bytes().size());
+    hf::StreamHeader out;
+    const hf::Status status = hf::ParseStreamHeader(&r, &out);
+    EXPECT_FALSE(status.ok());
+    EXPECT_NE(status.message().find("version " + std::to_string(version)), std::string::npos);
+  }
+  hf::StreamHeader s = SampleStreamHeader();
+  s.cell_mantissa_bits = 13;
+  hf::BitWriter w;
+  hf::WriteStreamHeader(s, &w);
+  hf::BitReader r(w.bytes().data(), w.bytes().size());
+  hf::StreamHeader out;
+  EXPECT_FALSE(hf::ParseStreamHeader(&r, &out).ok());
+}
+
+}  // namespace

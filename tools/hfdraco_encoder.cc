@@ -326,8 +326,23 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
     *details += line;
   }
   if (r.target_bits_per_point > 0) {
-    std::snprintf(line, sizeof(line), "  Target: %.4f bits per input point (%s)\n",
-                  r.target_bits_per_point, r.target_met ? "met" : "NOT met: smallest possible file");
+    if (r.target_met) {
+      std::snprintf(line, sizeof(line), "  Target: %.4f bits per input point (met)\n",
+                    r.target_bits_per_point);
+    } else {
+      const size_t smallest = r.smallest_reachable_bytes ? r.smallest_reachable_bytes : r.file_bytes;
+      std::snprintf(line, sizeof(line),
+                    "  Target: %.4f bits per input point (NOT met: the smallest reachable size is "
+                    "%zu bytes, %.4f bits per point, written instead)\n",
+                    r.target_bits_per_point, smallest,
+                    8.0 * smallest / std::max<size_t>(1, r.input_points));
+      std::fprintf(stderr,
+                   "hfdraco_encoder: warning: the target of %.4f bits per point cannot be met; "
+                   "the smallest reachable size is %zu bytes (%.4f bits per point), written "
+                   "instead\n",
+                   r.target_bits_per_point, smallest,
+                   8.0 * smallest / std::max<size_t>(1, r.input_points));
+    }
     *details += line;
   } else if (ho.target_psnr > 0) {
     auto db = [](double units) { return units > 0 ? 20.0 * std::log10(1e4 / units) : 0.0; };

@@ -115,6 +115,9 @@ struct HeightFieldEncodeReport {
   double estimated_height_rms_units = 0.0;
   double bbox_diagonal = 0.0;
   double sampling_scale = 0.0;  // the grid density used
+  size_t scales_tried = 1;      // grid densities encoded to choose it (-scale auto)
+  // A size target no grid density could meet: the smallest file found (bytes), else 0.
+  size_t smallest_reachable_bytes = 0;
   // The file is smaller than asked: every bit plane of every patch is coded, so more bits
   // would buy nothing at this grid density (a larger sampling scale may use them).
   bool rate_saturated = false;

@@ -50,8 +50,8 @@ draco::Status ValidateOptions(const HeightFieldEncoderOptions &o) {
   if (o.split_angle_degrees < 0 || o.split_angle_degrees >= 90 || o.merge_angle_degrees < 0 ||
       o.merge_angle_degrees >= 90)
     return InvalidParameter("cone angles must be in (0, 90) degrees");
-  if (!(o.sampling_scale == 0 || (o.sampling_scale > 0.01 && o.sampling_scale <= 16)))
-    return InvalidParameter("sampling scale must be in (0.01, 16] (or 0: chosen by the rate)");
+  if (!(o.sampling_scale == 0 || (o.sampling_scale >= 0.005 && o.sampling_scale <= 16)))
+    return InvalidParameter("sampling scale must be in [0.005, 16] (or 0: chosen by the rate)");
   if (o.wavelet_levels < 0 || o.wavelet_levels > hf::kMaxWaveletLevels)
     return InvalidParameter("wavelet levels must be in 0..8");
   if (o.precompensation_iterations < -1 || o.precompensation_iterations > 8)
@@ -493,6 +493,21 @@ void MeasureBorderError(const hf::PatchSet &patches, const hf::PointList &decode
   rep->interior_rms_units = count[0] ? std::sqrt(sum[0] / count[0]) / unit : 0.0;
 }
 
+// Grid density and frame precision go together: on a grid sparser than a cell per input point
+// the bits are few and the frames are coded coarser (26 bits each fewer: 10-bit origins, 9-bit
+// quaternion components, cell sizes within 3 %). The resampling runs on the coarse frame, so
+// its tilt and offset only move the heights, which the wavelet's lowest band takes (dragon at
+// 0.5 bpp: e_mesh_sym 3.85 -> 3.41, at 1 bpp 1.57 -> 1.51); on a cell per point they would
+// cost more than they save (bunny at 2 bpp: 2.79 -> 2.82).
+void SetSamplingScale(double scale, hf::CodecOptions *codec) {
+  codec->geometry.parameterization.sampling_scale = scale;
+  const hf::CodecOptions defaults;
+  const bool sparse = scale < 1.0;
+  codec->origin_bits = sparse ? 10 : defaults.origin_bits;
+  codec->rotation_bits = sparse ? 9 : defaults.rotation_bits;
+  codec->cell_mantissa_bits = sparse ? 4 : defaults.cell_mantissa_bits;
+}
+
 // One encode at the sampling scale of `in.codec`; `decoded_points` receives the positions the
 // decoder will produce.
 draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput &in,
@@ -626,59 +641,127 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   // same target from the densest down, and the search stops at the first that measures worse
   // (in the options' quality metric) than the best so far.
   const double target_bpp = TargetBitsPerPoint(options, in.input_points);
-  std::vector<double> scales = {options.sampling_scale > 0 ? options.sampling_scale : 1.0};
-  if (options.sampling_scale <= 0 && options.target_psnr <= 0 && !options.all_bitplanes &&
-      target_bpp >= 3.0) {
-    scales.clear();
-    for (double s : {6.0, 4.0, 3.0, 2.0, 1.5, 1.0})
-      if (s <= std::max(1.5, 0.75 * target_bpp)) scales.push_back(s);
-  }
-  if (scales.size() == 1) {
-    in.codec.geometry.parameterization.sampling_scale = scales[0];
+  const bool rate_target = options.target_psnr <= 0 && !options.all_bitplanes;
+  if (options.sampling_scale > 0 || !rate_target) {
+    SetSamplingScale(options.sampling_scale > 0 ? options.sampling_scale : 1.0, &in.codec);
     return EncodeWithInput(input, in, options, out, &rep, nullptr);
   }
   const QualityMeter meter(in.points, in.mesh.get(), options.threads);
   const bool points_metric =
       options.quality_metric == HeightFieldEncoderOptions::QualityMetric::kPoints;
-  double best_error = std::numeric_limits<double>::infinity();
-  double scale_cap = scales.front();
-  for (size_t k = 0; k < scales.size(); ++k) {
-    const double scale = scales[k];
-    if (scale > scale_cap) continue;
-    in.codec.geometry.parameterization.sampling_scale = scale;
-    draco::EncoderBuffer candidate;
-    HeightFieldEncodeReport candidate_report;
+  struct Candidate {
+    double scale = 0;
+    draco::EncoderBuffer bytes;
+    HeightFieldEncodeReport report;
+    QualityFigures figures;
+    double error = 0;
+  };
+  // Better: meets the target where the other does not, else the smaller file if neither
+  // does, else the smaller error.
+  auto better = [](const Candidate &a, const Candidate &b) {
+    if (a.report.target_met != b.report.target_met) return a.report.target_met;
+    if (!a.report.target_met) return a.bytes.size() < b.bytes.size();
+    return a.error < b.error;
+  };
+  std::vector<std::unique_ptr<Candidate>> tried;
+  double attribute_bits_per_point = 0;
+  auto evaluate = [&](double scale) -> draco::StatusOr<const Candidate *> {
+    for (const auto &c : tried)
+      if (c->scale == scale) return c.get();
+    auto c = std::make_unique<Candidate>();
+    c->scale = scale;
+    SetSamplingScale(scale, &in.codec);
     hf::PointList decoded;
-    DRACO_RETURN_IF_ERROR(
-        EncodeWithInput(input, in, options, &candidate, &candidate_report, &decoded));
-    if (k == 0 && candidate_report.output_points > 0) {
+    DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, &c->bytes, &c->report, &decoded));
+    if (tried.empty() && c->report.output_points > 0) {
       // Other attributes (normals, colours) cost bits per decoded point too, a bit per point
-      // each or more, which a denser grid multiplies: the cap counts them in, and a first
-      // candidate above it only served to measure them.
+      // each or more, which a denser grid multiplies.
       constexpr double kContainerBits = 1024;  // Draco header and metadata: not per point
-      const double attribute_bits_per_point =
-          std::max(0.0, static_cast<double>(candidate_report.container_bits) - kContainerBits) /
-          static_cast<double>(candidate_report.output_points);
-      scale_cap = std::max(1.5, 0.75 * target_bpp / (1.0 + 0.75 * attribute_bits_per_point));
-      if (scale > scale_cap) continue;
+      attribute_bits_per_point =
+          std::max(0.0, static_cast<double>(c->report.container_bits) - kContainerBits) /
+          static_cast<double>(c->report.output_points);
     }
-    const QualityFigures figures = meter.Measure(decoded);
-    const double error = points_metric ? figures.points : figures.mls;
+    c->figures = meter.Measure(decoded);
+    c->error = points_metric ? c->figures.points : c->figures.mls;
     if (options.log) {
-      char line[160];
-      std::snprintf(line, sizeof(line), "  grid density: scale %.2g -> %zu bytes, %s %.3f units",
-                    scale, candidate.size(), points_metric ? "points" : "E_rms",
-                    error / (1e-4 * candidate_report.bbox_diagonal));
+      char line[200];
+      std::snprintf(line, sizeof(line),
+                    "  grid density: scale %.3g -> %zu patches, %zu bytes%s, %s %.3f units",
+                    scale, c->report.patches, c->bytes.size(),
+                    c->report.target_met ? "" : " (over the target)",
+                    points_metric ? "points" : "E_rms",
+                    c->error / (1e-4 * c->report.bbox_diagonal));
       options.log(line);
     }
-    if (!(error < best_error)) break;  // past the best density: sparser grids do worse still
-    best_error = error;
+    tried.push_back(std::move(c));
+    return tried.back().get();
+  };
+  // The grid densities: from 3 bits per point a denser grid than a cell per input point can
+  // pay for itself (it samples the surface finer, covers unevenly sampled input better, and
+  // the MLS surface of denser decoded points follows the original's detail closer), up to
+  // 0.75 times the target in bits per input point (a decoded point needs a bit or more:
+  // measured on bunny, horse, nefertiti and igea from 4 to 14 bpp) less what other attributes
+  // cost per decoded point. Below, frames, masks and heights of a cell per point cost more
+  // than the surface's detail is worth: a sparser grid spends the bits on fewer, better
+  // heights, and the decoded points' MLS surface interpolates between them (dragon at 1 bpp,
+  // e_mesh_sym: 3.64 at scale 1, 2.38 at 0.5, 1.60 at 0.25). The search starts at the step
+  // nearest to a quarter of the bits per point below 3 bpp (the best scale on dragon from
+  // 0.25 to 2 bpp), at the densest allowed from 3 (down to a cell per point), and walks in half octaves towards the
+  // better neighbour until the error rises (or a target missed at one step is met at the
+  // next: the smallest file is then the sparsest grid's).
+  static constexpr double kLadder[] = {6.0,  4.0,   3.0,  2.0,   1.5,   1.0,   0.7,   0.5,
+                                       0.35, 0.25,  0.18, 0.12,  0.09,  0.06,  0.045, 0.03,
+                                       0.022, 0.015, 0.011, 0.008, 0.006};
+  constexpr int kSteps = static_cast<int>(sizeof(kLadder) / sizeof(kLadder[0]));
+  double scale_cap = std::max(1.5, 0.75 * target_bpp);
+  // From 3 bpp no sparser grid than a cell per point: every input point comes back (a smooth
+  // surface would measure better sparser still, but a file at such rates is asked to keep its
+  // points).
+  const double scale_floor = target_bpp >= 3.0 ? 1.0 : 0.0;
+  auto eligible = [&](int k) {
+    return k >= 0 && k < kSteps && kLadder[k] <= scale_cap && kLadder[k] >= scale_floor;
+  };
+  auto nearest = [&](double scale) {
+    int found = -1;
+    for (int k = 0; k < kSteps; ++k)
+      if (eligible(k) && (found < 0 || std::abs(std::log(kLadder[k] / scale)) <
+                                           std::abs(std::log(kLadder[found] / scale))))
+        found = k;
+    return found;
+  };
+  int start = nearest(target_bpp < 3.0 ? 0.25 * target_bpp : scale_cap);
+  DRACO_ASSIGN_OR_RETURN(const Candidate *best, evaluate(kLadder[start]));
+  scale_cap = std::max(1.5, 0.75 * target_bpp / (1.0 + 0.75 * attribute_bits_per_point));
+  if (!eligible(start)) {  // the first candidate only served to measure the attributes
+    start = nearest(scale_cap);
+    DRACO_ASSIGN_OR_RETURN(best, evaluate(kLadder[start]));
+  }
+  int direction = 1;
+  if (eligible(start - 1)) {
+    DRACO_ASSIGN_OR_RETURN(const Candidate *denser, evaluate(kLadder[start - 1]));
+    if (better(*denser, *best)) {
+      best = denser;
+      direction = -1;
+    }
+  }
+  for (int k = direction < 0 ? start - 2 : start + 1; eligible(k); k += direction) {
+    DRACO_ASSIGN_OR_RETURN(const Candidate *c, evaluate(kLadder[k]));
+    if (!better(*c, *best)) break;
+    best = c;
+  }
+  for (auto &c : tried) {
+    if (c.get() != best) continue;
     out->Clear();
-    out->Encode(candidate.data(), candidate.size());
-    rep = std::move(candidate_report);
-    rep.measured_e_rms_units = figures.mls / (1e-4 * rep.bbox_diagonal);
-    rep.measured_points_units = figures.points / (1e-4 * rep.bbox_diagonal);
+    out->Encode(c->bytes.data(), c->bytes.size());
+    rep = std::move(c->report);
+    rep.measured_e_rms_units = c->figures.mls / (1e-4 * rep.bbox_diagonal);
+    rep.measured_points_units = c->figures.points / (1e-4 * rep.bbox_diagonal);
     rep.points_against_mesh = in.mesh != nullptr;
+    rep.scales_tried = tried.size();
+    if (!rep.target_met) {
+      // The sparsest grid tried gives the smallest file this input can be coded to here.
+      rep.smallest_reachable_bytes = c->bytes.size();
+    }
   }
   return draco::OkStatus();
 }

@@ -31,6 +31,59 @@ PatchFrame ToPatchFrame(const DecodedFrame &d) {
   return f;
 }
 
+// The quantized frame nearest to `frame` whose grid still covers the rectangle `frame`'s grid
+// covers. Rounding the origin shifts the grid in its plane by up to q*sqrt(3)/2 (q the origin
+// quantum) and rounding the rotation turns it: at the coarse precisions of low rates that is a
+// cell or more, and points beyond the grid would be lost (or breed gap patches). So the corner
+// is moved back by the largest shift before it is rounded and the grid grows to cover the
+// original corners; the extra cells stay out of the mask. Off the plane the shift is a height
+// offset the wavelet's lowest band codes.
+Status QuantizeCoveringFrame(const StreamHeader &s, const PatchFrame &frame, PatchHeader *out) {
+  HF_RETURN_IF_ERROR(QuantizeFrame(s, frame.origin, frame.u, frame.v, frame.n, frame.cell_size,
+                                   static_cast<uint32_t>(frame.width),
+                                   static_cast<uint32_t>(frame.height), out));
+  const PatchFrame turned = ToPatchFrame(DequantizeFrame(s, *out));
+  // The original corners in the turned grid's coordinates (cells), from its unrounded corner.
+  PatchFrame unrounded = turned;
+  unrounded.origin = frame.origin;
+  double a_min = 0, a_max = 0, b_min = 0, b_max = 0;
+  bool first = true;
+  for (int j = 0; j <= 1; ++j) {
+    for (int i = 0; i <= 1; ++i) {
+      const Vec3 corner = frame.origin + (i * frame.width * frame.cell_size) * frame.u +
+                          (j * frame.height * frame.cell_size) * frame.v;
+      const Vec2 ab = unrounded.GridCoordinates(corner);
+      a_min = first ? ab.x() : std::min(a_min, ab.x());
+      a_max = first ? ab.x() : std::max(a_max, ab.x());
+      b_min = first ? ab.y() : std::min(b_min, ab.y());
+      b_max = first ? ab.y() : std::max(b_max, ab.y());
+      first = false;
+    }
+  }
+  const double slack = 0.5 * std::sqrt(3.0) * std::ldexp(1.0, s.origin_exponent) / turned.cell_size;
+  // Fine precisions move the grid by far less than a cell: the plain rounding stays (a grid
+  // grown by a cell there only adds border cells that overlap the neighbours').
+  const double worst_shift = slack + std::max({-a_min, -b_min, a_max - frame.width,
+                                               b_max - frame.height, 0.0});
+  if (worst_shift < 0.25) return Status::Ok();
+  const Vec3 target = frame.origin + ((a_min - slack) * turned.cell_size) * turned.u +
+                      ((b_min - slack) * turned.cell_size) * turned.v;
+  HF_RETURN_IF_ERROR(QuantizeFrame(s, target, frame.u, frame.v, frame.n, frame.cell_size,
+                                   static_cast<uint32_t>(frame.width),
+                                   static_cast<uint32_t>(frame.height), out));
+  const PatchFrame moved = ToPatchFrame(DequantizeFrame(s, *out));
+  const Vec2 low = moved.GridCoordinates(frame.origin + (a_min * turned.cell_size) * turned.u +
+                                         (b_min * turned.cell_size) * turned.v);
+  // Same rotation and cell size, so the corners are where they were, shifted by `low`.
+  const double width = std::ceil(low.x() + (a_max - a_min) - 1e-9);
+  const double height = std::ceil(low.y() + (b_max - b_min) - 1e-9);
+  out->width = static_cast<uint32_t>(
+      std::max(1.0, std::min(static_cast<double>(kMaxGridSide), std::max(width, 1.0 * frame.width))));
+  out->height = static_cast<uint32_t>(
+      std::max(1.0, std::min(static_cast<double>(kMaxGridSide), std::max(height, 1.0 * frame.height))));
+  return Status::Ok();
+}
+
 bool SameFrame(const PatchFrame &a, const PatchFrame &b) {
   return a.origin == b.origin && a.u == b.u && a.v == b.v && a.cell_size == b.cell_size &&
          a.width == b.width && a.height == b.height;
@@ -45,6 +98,9 @@ Status MakeStreamHeader(const PointList &points, const CodecOptions &options, St
   if (options.origin_bits < 8 || options.origin_bits > 31 || options.rotation_bits < 8 ||
       options.rotation_bits > 24)
     return InvalidArgument("origin bits must be in 8..31 and rotation bits in 8..24");
+  if (options.cell_mantissa_bits < 0 || options.cell_mantissa_bits > kMaxCellMantissaBits)
+    return InvalidArgument("cell mantissa bits must be in 0.." +
+                           std::to_string(kMaxCellMantissaBits));
   if (options.wavelet_levels < 0 || options.wavelet_levels > kMaxWaveletLevels)
     return InvalidArgument("wavelet levels must be in 0.." + std::to_string(kMaxWaveletLevels));
   if (!(options.finest_threshold > 0.0) || options.finest_threshold > 1.0)
@@ -53,6 +109,7 @@ Status MakeStreamHeader(const PointList &points, const CodecOptions &options, St
   s->wavelet_levels = static_cast<uint8_t>(options.wavelet_levels);
   s->origin_bits = static_cast<uint8_t>(options.origin_bits);
   s->rotation_bits = static_cast<uint8_t>(options.rotation_bits);
+  s->cell_mantissa_bits = static_cast<uint8_t>(options.cell_mantissa_bits);
   // Quantum 2^e with span / 2^e < 2^origin_bits.
   const int exponent =
       static_cast<int>(std::ceil(std::log2(span))) - options.origin_bits + 1;
@@ -123,9 +180,7 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
   Status quantize_status;
   geometry.adjust_frame = [&](size_t patch, const PatchFrame &frame) {
     PatchHeader h;
-    const Status st = QuantizeFrame(out.stream, frame.origin, frame.u, frame.v, frame.n,
-                                    frame.cell_size, static_cast<uint32_t>(frame.width),
-                                    static_cast<uint32_t>(frame.height), &h);
+    const Status st = QuantizeCoveringFrame(out.stream, frame, &h);
     if (!st.ok()) {
       if (quantize_status.ok()) quantize_status = st;
       return frame;
@@ -175,6 +230,13 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
   if (mask_stream.size() < MinMaskBytes(total_cells)) mask_stream.resize(MinMaskBytes(total_cells), 0);
   out.mask_seconds = Seconds(t0);
 
+  // Cell exponents are coded from the median one (one bit where they equal it).
+  if (!out.headers.empty()) {
+    std::vector<int> exponents;
+    for (const PatchHeader &h : out.headers) exponents.push_back(h.cell_exponent);
+    std::nth_element(exponents.begin(), exponents.begin() + exponents.size() / 2, exponents.end());
+    out.stream.cell_exponent_base = static_cast<int8_t>(exponents[exponents.size() / 2]);
+  }
   BitWriter header;
   WriteStreamHeader(out.stream, &header);
   out.stream_header_bits = header.bit_count();

@@ -27,6 +27,7 @@ struct CodecOptions {
   int wavelet_levels = kDefaultWaveletLevels;
   int origin_bits = 16;    // per origin coordinate, over 3x the bounding box
   int rotation_bits = 14;  // per quaternion component
+  int cell_mantissa_bits = 12;  // of the cell sizes (0..12; at 4, sizes are within 3 %)
   // Finest bit plane coded: threshold 2^floor(log2(finest_threshold * d_B)).
   double finest_threshold = 1.0 / (1 << 20);
   // Resampled points lie on the MLS surface S(P) of the input, but the surface they define,

@@ -21,6 +21,7 @@ int main() {
   std::unique_ptr<draco::PointCloud> pc = builder.Finalize(false);
   draco::EncoderBuffer buffer;
   hfdraco::HeightFieldEncoderOptions options;
+  options.bits_per_point = 4;  // below 3 bpp the grid is sparser than the input
   const draco::Status status = hfdraco::EncodeHeightField(*pc, options, &buffer);
   if (!status.ok()) {
     std::fprintf(stderr, "encode failed: %s\n", status.error_msg());

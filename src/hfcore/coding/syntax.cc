@@ -33,7 +33,8 @@ int32_t ReadSigned(BitReader *r, int bits) {
 }
 
 int MinPatchHeaderBits(const StreamHeader &s) {
-  return 3 * s.origin_bits + 2 + 3 * s.rotation_bits + 12 + 8 + 2 * 6;
+  const int exponent_bits = s.version >= 3 ? 1 : 8;
+  return 3 * s.origin_bits + 2 + 3 * s.rotation_bits + s.cell_mantissa_bits + exponent_bits + 2 * 6;
 }
 
 double QuaternionScale(const StreamHeader &s) {
@@ -52,14 +53,20 @@ void WriteStreamHeader(const StreamHeader &h, BitWriter *w) {
   w->WriteBits(h.origin_bits, 5);
   w->WriteBits(h.rotation_bits, 5);
   WriteSigned(w, h.height_min_exponent, 8);
+  if (h.version >= 3) {
+    w->WriteBits(h.cell_mantissa_bits, 4);
+    WriteSigned(w, h.cell_exponent_base, 8);
+  }
   w->WriteExpGolomb(h.num_patches, 4);
 }
 
 Status ParseStreamHeader(BitReader *r, StreamHeader *h) {
   h->version = static_cast<uint8_t>(r->ReadBits(8));
-  if (r->ok() && h->version != kHeightFieldSyntaxVersion) {
+  if (r->ok() && (h->version < kOldestReadableSyntaxVersion ||
+                  h->version > kHeightFieldSyntaxVersion)) {
     return Unsupported("height-field stream version " + std::to_string(h->version) +
-                       " (this decoder reads version " +
+                       " (this decoder reads versions " +
+                       std::to_string(kOldestReadableSyntaxVersion) + " to " +
                        std::to_string(kHeightFieldSyntaxVersion) + ")");
   }
   const uint32_t wavelet = r->ReadBits(2);
@@ -70,6 +77,12 @@ Status ParseStreamHeader(BitReader *r, StreamHeader *h) {
   h->origin_bits = static_cast<uint8_t>(r->ReadBits(5));
   h->rotation_bits = static_cast<uint8_t>(r->ReadBits(5));
   h->height_min_exponent = static_cast<int8_t>(ReadSigned(r, 8));
+  h->cell_mantissa_bits = kMaxCellMantissaBits;
+  h->cell_exponent_base = 0;
+  if (h->version >= 3) {
+    h->cell_mantissa_bits = static_cast<uint8_t>(r->ReadBits(4));
+    h->cell_exponent_base = static_cast<int8_t>(ReadSigned(r, 8));
+  }
   const uint64_t patches = r->ReadExpGolomb(4);
   if (!r->ok()) return CorruptData("height-field stream header is truncated");
   if (wavelet > 1 || reserved != 0) return CorruptData("height-field stream header: bad flags");
@@ -80,6 +93,8 @@ Status ParseStreamHeader(BitReader *r, StreamHeader *h) {
     if (!std::isfinite(f)) return CorruptData("height-field stream header: non-finite box");
   if (h->origin_bits < 1 || h->origin_bits > 31 || h->rotation_bits < 4 || h->rotation_bits > 24)
     return CorruptData("height-field stream header: bad quantization bits");
+  if (h->cell_mantissa_bits > kMaxCellMantissaBits)
+    return CorruptData("height-field stream header: bad cell mantissa bits");
   if (patches > kMaxPatches) return CorruptData("height-field stream header: too many patches");
   // Every patch header needs at least MinPatchHeaderBits(): a tiny file cannot claim many.
   if (patches * MinPatchHeaderBits(*h) > r->bits_left())
@@ -92,8 +107,12 @@ void WritePatchHeader(const StreamHeader &s, const PatchHeader &h, BitWriter *w)
   for (uint32_t o : h.origin) w->WriteBits(o, s.origin_bits);
   w->WriteBits(h.rotation_largest, 2);
   for (int32_t q : h.rotation) WriteSigned(w, q, s.rotation_bits);
-  w->WriteBits(h.cell_mantissa, 12);
-  WriteSigned(w, h.cell_exponent, 8);
+  w->WriteBits(h.cell_mantissa, s.cell_mantissa_bits);
+  if (s.version >= 3) {
+    w->WriteSignedExpGolomb(static_cast<int64_t>(h.cell_exponent) - s.cell_exponent_base, 0);
+  } else {
+    WriteSigned(w, h.cell_exponent, 8);
+  }
   w->WriteExpGolomb(h.width - 1, 5);
   w->WriteExpGolomb(h.height - 1, 5);
 }
@@ -102,8 +121,15 @@ Status ParsePatchHeader(const StreamHeader &s, BitReader *r, PatchHeader *h) {
   for (uint32_t &o : h->origin) o = r->ReadBits(s.origin_bits);
   h->rotation_largest = static_cast<uint8_t>(r->ReadBits(2));
   for (int32_t &q : h->rotation) q = ReadSigned(r, s.rotation_bits);
-  h->cell_mantissa = static_cast<uint16_t>(r->ReadBits(12));
-  h->cell_exponent = static_cast<int8_t>(ReadSigned(r, 8));
+  h->cell_mantissa = static_cast<uint16_t>(r->ReadBits(s.cell_mantissa_bits));
+  if (s.version >= 3) {
+    const int64_t exponent = s.cell_exponent_base + r->ReadSignedExpGolomb(0);
+    if (r->ok() && (exponent < -128 || exponent > 127))
+      return CorruptData("patch header: cell exponent out of range");
+    h->cell_exponent = static_cast<int8_t>(exponent);
+  } else {
+    h->cell_exponent = static_cast<int8_t>(ReadSigned(r, 8));
+  }
   const uint64_t w = r->ReadExpGolomb(5) + 1;
   const uint64_t hgt = r->ReadExpGolomb(5) + 1;
   if (!r->ok()) return CorruptData("patch header is truncated");
@@ -195,7 +221,8 @@ DecodedFrame DequantizeFrame(const StreamHeader &s, const PatchHeader &h) {
   f.axis_u = Vec3(1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y));
   f.axis_v = Vec3(2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x));
   f.normal = Vec3(2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y));
-  f.cell_size = std::ldexp(4096.0 + h.cell_mantissa, h.cell_exponent - 12);
+  const int m = s.cell_mantissa_bits;
+  f.cell_size = std::ldexp(std::ldexp(1.0, m) + h.cell_mantissa, h.cell_exponent - m);
   f.width = h.width;
   f.height = h.height;
   return f;
@@ -236,10 +263,12 @@ Status QuantizeFrame(const StreamHeader &s, const Vec3 &origin, const Vec3 &u, c
   }
   int exponent = 0;
   const double fraction = std::frexp(cell_size, &exponent);  // cell = fraction * 2^exponent, [0.5,1)
-  // cell = (4096 + m) * 2^(e - 12) with 4096 + m = fraction * 8192 -> e = exponent - 1.
-  long mantissa = std::lround(fraction * 8192.0) - 4096;
+  // cell = (2^m + mant) * 2^(e - m) with 2^m + mant = fraction * 2^(m+1) -> e = exponent - 1.
+  const int m = s.cell_mantissa_bits;
+  const long one = 1L << m;
+  long mantissa = std::lround(fraction * 2.0 * static_cast<double>(one)) - one;
   int e = exponent - 1;
-  if (mantissa >= 4096) {  // rounded up to the next power of two
+  if (mantissa >= one) {  // rounded up to the next power of two
     mantissa = 0;
     ++e;
   }

@@ -17,7 +17,12 @@
 namespace hf {
 
 // 2: one interleaved tarp stream for all patches (docs/bitstream.md section 3).
-constexpr uint8_t kHeightFieldSyntaxVersion = 2;
+// 3: the cell size's precision is set per stream (cell_mantissa_bits) and its exponent is coded
+//    relative to a stream-wide base, so that low rates can spend fewer bits on frames. Version 2
+//    streams (12 mantissa bits, absolute 8-bit exponents) are still read.
+constexpr uint8_t kHeightFieldSyntaxVersion = 3;
+constexpr uint8_t kOldestReadableSyntaxVersion = 2;
+constexpr int kMaxCellMantissaBits = 12;
 
 // Resource caps (docs/bitstream.md, "Limits").
 constexpr uint32_t kMaxPatches = 1u << 20;
@@ -51,6 +56,9 @@ struct StreamHeader {
   uint8_t origin_bits = 16;            // bits per quantized origin coordinate (1..31)
   uint8_t rotation_bits = 14;          // bits per quantized quaternion component (4..24)
   int8_t height_min_exponent = 0;      // finest bit plane: threshold 2^height_min_exponent
+  // Version 3: bits of the cell sizes' mantissas (0..12) and the exponent they are coded from.
+  uint8_t cell_mantissa_bits = kMaxCellMantissaBits;
+  int8_t cell_exponent_base = 0;
   uint32_t num_patches = 0;
 };
 void WriteStreamHeader(const StreamHeader &h, BitWriter *w);
@@ -64,7 +72,8 @@ struct PatchHeader {
   // w,x,y,z order, are stored as round(c * sqrt(2) * (2^(rotation_bits-1) - 1)).
   uint8_t rotation_largest = 0;
   std::array<int32_t, 3> rotation = {0, 0, 0};
-  uint16_t cell_mantissa = 0;  // cell size = (4096 + mantissa) * 2^(cell_exponent - 12), mantissa < 4096
+  // cell size = (2^m + mantissa) * 2^(cell_exponent - m), m = cell_mantissa_bits, mantissa < 2^m
+  uint16_t cell_mantissa = 0;
   int8_t cell_exponent = 0;
   uint32_t width = 0, height = 0;  // grid size in cells, 1..kMaxGridSide
 };

@@ -138,6 +138,16 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
 
   PartitionOptions partition_options = options.partition;
   partition_options.threads = threads;
+  // The minimum sizes count cells at one cell per point: on a sparser grid the same number of
+  // cells takes more points. A patch of a few cells costs its frame and mask border all the
+  // same (dragon at 0.12 cells per point and 0.5 bpp: 106 fewer patches, e_mesh_sym 3.72 ->
+  // 3.4).
+  const double scale = options.parameterization.sampling_scale;
+  const double cells_per_point = scale > 0.0 ? std::min(1.0, scale) : 1.0;  // else refused below
+  partition_options.min_patch_points = static_cast<size_t>(
+      std::llround(static_cast<double>(options.partition.min_patch_points) / cells_per_point));
+  const size_t gap_min_cluster_points = static_cast<size_t>(
+      std::llround(static_cast<double>(options.gap_min_cluster_points) / cells_per_point));
   HF_ASSIGN_OR_RETURN(Partition partition,
                       PartitionPointSet(points, oriented, graph, partition_options));
   report.partition = partition.stats;
@@ -292,11 +302,18 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
     const double min_axis_dot = std::cos(
         std::min(89.0, options.partition.max_merge_angle_degrees + 5.0) * 3.14159265358979323846 /
         180.0);
+    // Below one cell per point the cells are 1/sqrt(scale) input spacings apart and a point
+    // between them is no gap, else every coarse grid breeds gap patches (dragon at 0.12 cells
+    // per point: 651 patches instead of 435). The radius grows half as fast as the spacing:
+    // at the full 1/sqrt(scale) the holes a sparse grid leaves at thin parts stay (dragon at
+    // scale 0.5 and 2 bpp: e_mesh_sym 0.96, at this radius 0.80; at 0.12 and 0.5 bpp even).
+    const double spacing_ratio = std::pow(cells_per_point, -0.25);
     std::vector<uint8_t> uncovered(points.size(), 0);
     ParallelForRange(points.size(), threads, 4096, [&](size_t begin, size_t end) {
       std::vector<Neighbour> near;
       for (size_t i = begin; i < end; ++i) {
-        resampled_tree.Radius(points[i], options.gap_factor * surface.spacing(i), &near);
+        resampled_tree.Radius(points[i], options.gap_factor * spacing_ratio * surface.spacing(i),
+                              &near);
         bool covered = false;
         for (const Neighbour &nb : near) {
           const Vec3 &axis = result.patches.patches[patch_of_point[nb.index]].frame.n;
@@ -312,7 +329,7 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
     for (size_t i = 0; i < points.size(); ++i)
       if (uncovered[i]) gap_index.push_back(static_cast<uint32_t>(i));
     report.gap_points += gap_index.size();
-    if (gap_index.size() < std::max<size_t>(options.gap_min_cluster_points, 4)) break;
+    if (gap_index.size() < std::max<size_t>(gap_min_cluster_points, 4)) break;
     PointList gap_points(gap_index.size()), gap_normals(gap_index.size());
     for (size_t k = 0; k < gap_index.size(); ++k) {
       gap_points[k] = points[gap_index[k]];
@@ -326,7 +343,7 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
     if (!gap_partition.ok()) break;  // gaps stay: the first round's patches are still valid
     std::vector<Cluster> gap_clusters;
     for (Cluster &cluster : gap_partition.value().clusters) {
-      if (cluster.points.size() < options.gap_min_cluster_points) continue;
+      if (cluster.points.size() < gap_min_cluster_points) continue;
       for (uint32_t &index : cluster.points) index = gap_index[index];
       gap_clusters.push_back(std::move(cluster));
     }
