@@ -499,13 +499,24 @@ void MeasureBorderError(const hf::PatchSet &patches, const hf::PointList &decode
 // its tilt and offset only move the heights, which the wavelet's lowest band takes (dragon at
 // 0.5 bpp: e_mesh_sym 3.85 -> 3.41, at 1 bpp 1.57 -> 1.51); on a cell per point they would
 // cost more than they save (bunny at 2 bpp: 2.79 -> 2.82).
-void SetSamplingScale(double scale, hf::CodecOptions *codec) {
+// The same holds for the patches: unless a merge cone is asked for, sparse grids merge within
+// 85 instead of 75 degrees, which takes 8-14 % of the patches away (dragon at 0.5 bpp: 364 ->
+// 336, e_mesh_sym 3.56 -> 3.42; at 1 bpp 1.54 -> 1.49; armadillo_50k at 0.5 bpp 24.0 -> 22.0).
+void SetSamplingScale(double scale, const HeightFieldEncoderOptions &options,
+                      hf::CodecOptions *codec) {
   codec->geometry.parameterization.sampling_scale = scale;
   const hf::CodecOptions defaults;
   const bool sparse = scale < 1.0;
   codec->origin_bits = sparse ? 10 : defaults.origin_bits;
   codec->rotation_bits = sparse ? 9 : defaults.rotation_bits;
   codec->cell_mantissa_bits = sparse ? 4 : defaults.cell_mantissa_bits;
+  if (options.merge_angle_degrees <= 0) {
+    const hf::PartitionOptions partition_defaults;
+    const double merge = sparse ? 85.0 : partition_defaults.merge_angle_degrees;
+    codec->geometry.partition.merge_angle_degrees = merge;
+    codec->geometry.partition.max_merge_angle_degrees =
+        std::max(partition_defaults.max_merge_angle_degrees, merge);
+  }
 }
 
 // One encode at the sampling scale of `in.codec`; `decoded_points` receives the positions the
@@ -643,7 +654,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   const double target_bpp = TargetBitsPerPoint(options, in.input_points);
   const bool rate_target = options.target_psnr <= 0 && !options.all_bitplanes;
   if (options.sampling_scale > 0 || !rate_target) {
-    SetSamplingScale(options.sampling_scale > 0 ? options.sampling_scale : 1.0, &in.codec);
+    SetSamplingScale(options.sampling_scale > 0 ? options.sampling_scale : 1.0, options, &in.codec);
     return EncodeWithInput(input, in, options, out, &rep, nullptr);
   }
   const QualityMeter meter(in.points, in.mesh.get(), options.threads);
@@ -670,7 +681,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
       if (c->scale == scale) return c.get();
     auto c = std::make_unique<Candidate>();
     c->scale = scale;
-    SetSamplingScale(scale, &in.codec);
+    SetSamplingScale(scale, options, &in.codec);
     hf::PointList decoded;
     DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, &c->bytes, &c->report, &decoded));
     if (tried.empty() && c->report.output_points > 0) {
