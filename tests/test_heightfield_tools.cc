@@ -74,6 +74,21 @@ TEST_F(HeightFieldTools, QualityTargetIsReported) {
   EXPECT_NE(enc.output.find("(met)"), std::string::npos) << enc.output;
 }
 
+TEST_F(HeightFieldTools, UnreachableRateIsNamedWithTheSmallestSize) {
+  const std::string drc = dir_ + "/tiny.drc";
+  auto enc = RunCommand(ToolPath("hfdraco_encoder") + " -i " + input_ + " -o " + drc +
+                        " -method heightfield -bpp 0.002 -quiet");
+  ASSERT_EQ(enc.exit_code, 0) << enc.output;
+  EXPECT_NE(enc.output.find("warning: the target of 0.0020 bits per point cannot be met; the "
+                            "smallest reachable size is "),
+            std::string::npos)
+      << enc.output;
+  // The size named is the file written.
+  const std::string named = "smallest reachable size is " + std::to_string(hftest::FileSize(drc)) +
+                            " bytes";
+  EXPECT_NE(enc.output.find(named), std::string::npos) << enc.output;
+}
+
 TEST_F(HeightFieldTools, MeshesNeedPointCloudFlag) {
   const std::string mesh = dir_ + "/torus.ply";
   ASSERT_TRUE(hftest::WriteWithDraco(*hftest::MakeTorusMesh(60, 30, false, false), mesh));

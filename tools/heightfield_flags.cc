@@ -103,17 +103,19 @@ const std::vector<HeightFieldFlag> &HeightFieldFlags() {
                [](int n, hfdraco::HeightFieldEncoderOptions *o) { o->max_patches = n; })},
       {"-scale", "<s>",
        "resampled points per input point (up/down-sampling), or auto\n"
-       "                        (default): 1 below 3 bits per point, else the best of\n"
-       "                        1, 1.5, 2, 3, 4, 6 up to 0.75 x the bits per point,\n"
-       "                        measured for the target.",
+       "                        (default): the best of a half-octave ladder measured\n"
+       "                        for the target; below 3 bits per point searched from\n"
+       "                        bpp/4 down to 0.006 (fewer decoded points, coarser\n"
+       "                        frames), from 3 among 1, 1.5, 2, 3, 4, 6 up to 0.75 x\n"
+       "                        the bits per point.",
        [](const std::string &v, HeightFieldFlagTarget t) {
          if (v == "auto") {
            t.options->sampling_scale = 0;
            return std::string();
          }
          double s = 0;
-         if (!ParseDouble(v, &s) || !(s > 0.01 && s <= 16))
-           return std::string("expects a value in (0.01, 16]");
+         if (!ParseDouble(v, &s) || !(s >= 0.005 && s <= 16))
+           return std::string("expects a value in [0.005, 16] or auto");
          t.options->sampling_scale = s;
          return std::string();
        }},

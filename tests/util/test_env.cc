@@ -62,4 +62,10 @@ void WriteFileBytes(const std::string &path, const std::string &bytes) {
 
 bool FileExists(const std::string &path) { return std::filesystem::exists(path); }
 
+size_t FileSize(const std::string &path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  return ec ? 0 : static_cast<size_t>(size);
+}
+
 }  // namespace hftest

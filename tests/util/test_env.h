@@ -25,6 +25,8 @@ CommandResult RunCommand(const std::string &command);
 std::string ReadFileBytes(const std::string &path);
 void WriteFileBytes(const std::string &path, const std::string &bytes);
 bool FileExists(const std::string &path);
+// Size in bytes, or 0 if the file does not exist.
+size_t FileSize(const std::string &path);
 
 }  // namespace hftest
 
