@@ -643,14 +643,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   HeightFieldEncodeReport local_report;
   HeightFieldEncodeReport &rep = report ? *report : local_report;
   DRACO_ASSIGN_OR_RETURN(EncoderInput in, PrepareInput(input, options));
-  // Grid density by rate (sampling_scale 0): from 3 bits per point a denser grid can pay for
-  // itself (it samples the surface finer, covers unevenly sampled input better, and the MLS
-  // surface of denser decoded points follows the original's detail closer), below it the
-  // bits are better spent on the heights. The candidates are the ladder 1, 1.5, 2, 3, 4, 6 up
-  // to 0.75 times the target in bits per input point (a decoded point needs a bit or more:
-  // measured on bunny, horse, nefertiti and igea from 4 to 14 bpp); they are encoded for the
-  // same target from the densest down, and the search stops at the first that measures worse
-  // (in the options' quality metric) than the best so far.
+  // A given scale, or a quality target: one encode. Else the grid density is searched below.
   const double target_bpp = TargetBitsPerPoint(options, in.input_points);
   const bool rate_target = options.target_psnr <= 0 && !options.all_bitplanes;
   if (options.sampling_scale > 0 || !rate_target) {
@@ -676,7 +669,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   };
   std::vector<std::unique_ptr<Candidate>> tried;
   double attribute_bits_per_point = 0;
-  auto evaluate = [&](double scale) -> draco::StatusOr<const Candidate *> {
+  auto evaluate = [&](double scale) -> draco::StatusOr<Candidate *> {
     for (const auto &c : tried)
       if (c->scale == scale) return c.get();
     auto c = std::make_unique<Candidate>();
@@ -717,9 +710,9 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   // heights, and the decoded points' MLS surface interpolates between them (dragon at 1 bpp,
   // e_mesh_sym: 3.64 at scale 1, 2.38 at 0.5, 1.60 at 0.25). The search starts at the step
   // nearest to a quarter of the bits per point below 3 bpp (the best scale on dragon from
-  // 0.25 to 2 bpp), at the densest allowed from 3 (down to a cell per point), and walks in half octaves towards the
-  // better neighbour until the error rises (or a target missed at one step is met at the
-  // next: the smallest file is then the sparsest grid's).
+  // 0.25 to 2 bpp), at the densest allowed from 3 (down to a cell per point), and walks in
+  // half octaves towards the better neighbour until the error rises (or a target missed at
+  // one step is met at the next: the smallest file is then the sparsest grid's).
   static constexpr double kLadder[] = {6.0,  4.0,   3.0,  2.0,   1.5,   1.0,   0.7,   0.5,
                                        0.35, 0.25,  0.18, 0.12,  0.09,  0.06,  0.045, 0.03,
                                        0.022, 0.015, 0.011, 0.008, 0.006};
@@ -741,7 +734,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
     return found;
   };
   int start = nearest(target_bpp < 3.0 ? 0.25 * target_bpp : scale_cap);
-  DRACO_ASSIGN_OR_RETURN(const Candidate *best, evaluate(kLadder[start]));
+  DRACO_ASSIGN_OR_RETURN(Candidate *best, evaluate(kLadder[start]));
   scale_cap = std::max(1.5, 0.75 * target_bpp / (1.0 + 0.75 * attribute_bits_per_point));
   if (!eligible(start)) {  // the first candidate only served to measure the attributes
     start = nearest(scale_cap);
@@ -749,31 +742,26 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   }
   int direction = 1;
   if (eligible(start - 1)) {
-    DRACO_ASSIGN_OR_RETURN(const Candidate *denser, evaluate(kLadder[start - 1]));
+    DRACO_ASSIGN_OR_RETURN(Candidate *denser, evaluate(kLadder[start - 1]));
     if (better(*denser, *best)) {
       best = denser;
       direction = -1;
     }
   }
   for (int k = direction < 0 ? start - 2 : start + 1; eligible(k); k += direction) {
-    DRACO_ASSIGN_OR_RETURN(const Candidate *c, evaluate(kLadder[k]));
+    DRACO_ASSIGN_OR_RETURN(Candidate *c, evaluate(kLadder[k]));
     if (!better(*c, *best)) break;
     best = c;
   }
-  for (auto &c : tried) {
-    if (c.get() != best) continue;
-    out->Clear();
-    out->Encode(c->bytes.data(), c->bytes.size());
-    rep = std::move(c->report);
-    rep.measured_e_rms_units = c->figures.mls / (1e-4 * rep.bbox_diagonal);
-    rep.measured_points_units = c->figures.points / (1e-4 * rep.bbox_diagonal);
-    rep.points_against_mesh = in.mesh != nullptr;
-    rep.scales_tried = tried.size();
-    if (!rep.target_met) {
-      // The sparsest grid tried gives the smallest file this input can be coded to here.
-      rep.smallest_reachable_bytes = c->bytes.size();
-    }
-  }
+  out->Clear();
+  out->Encode(best->bytes.data(), best->bytes.size());
+  rep = std::move(best->report);
+  rep.measured_e_rms_units = best->figures.mls / (1e-4 * rep.bbox_diagonal);
+  rep.measured_points_units = best->figures.points / (1e-4 * rep.bbox_diagonal);
+  rep.points_against_mesh = in.mesh != nullptr;
+  rep.scales_tried = tried.size();
+  // A target missed everywhere: the search ended at the smallest file it found.
+  if (!rep.target_met) rep.smallest_reachable_bytes = best->bytes.size();
   return draco::OkStatus();
 }
 
