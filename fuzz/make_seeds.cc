@@ -15,6 +15,7 @@
 #include "hfcore/coding/bit_io.h"
 #include "hfcore/coding/syntax.h"
 #include "hfcore/coding/tarp_interleave.h"
+#include "hfcore/coding/point_layer_decoder.h"
 #include "hfcore/decoder.h"
 
 namespace {
@@ -89,7 +90,13 @@ int SplitFile(const fs::path &out, const fs::path &path) {
     if (!Write(out / "mask" / stem, mask_seed)) return 1;
   }
 
-  const size_t position = PositionSectionOffset(file, kHeader + consumed);
+  // The point layer (syntax 4) follows the masks.
+  size_t layer_bytes = 0;
+  const size_t layer_at = kHeader + consumed;
+  if (!hf::DecodePointLayer(g.stream, file.data() + layer_at, file.size() - layer_at, &layer_bytes)
+           .ok())
+    return 1;
+  const size_t position = PositionSectionOffset(file, layer_at + layer_bytes);
   if (position == 0) return 0;
   hf::BitReader reader(file.data() + position, file.size() - position);
   hf::PositionHeader ph;

@@ -18,6 +18,7 @@
 #include "hfcore/coding/tarp_decoder.h"
 #include "hfcore/coding/tarp_encoder.h"
 #include "hfcore/coding/tarp_interleave.h"
+#include "hfcore/coding/point_layer_decoder.h"
 #include "hfcore/decoder.h"
 #include "hfcore/encoder.h"
 #include "hfcore/metrics.h"
@@ -391,9 +392,14 @@ TEST(ResourceCaps, OtherAttributesAreCappedPerPoint) {
   ASSERT_TRUE(hfdraco::DecodeBuffer(bytes.data(), bytes.size()).ok());
   size_t consumed = 0;
   const auto *data = reinterpret_cast<const uint8_t *>(bytes.data());
-  ASSERT_TRUE(hf::ParseGeometrySection(data + 11, bytes.size() - 11, &consumed).ok());
+  auto geometry = hf::ParseGeometrySection(data + 11, bytes.size() - 11, &consumed);
+  ASSERT_TRUE(geometry.ok());
+  size_t layer_bytes = 0;
+  ASSERT_TRUE(hf::DecodePointLayer(geometry.value().stream, data + 11 + consumed,
+                                   bytes.size() - 11 - consumed, &layer_bytes)
+                  .ok());
   // [u8 decoders = 2][0x00][0xC8][varint 1][u8 type][u8 data type][u8 components]...
-  const size_t at = 11 + consumed;
+  const size_t at = 11 + consumed + layer_bytes;
   ASSERT_EQ(static_cast<uint8_t>(bytes[at]), 2);
   ASSERT_EQ(static_cast<uint8_t>(bytes[at + 1]), 0x00);
   ASSERT_EQ(static_cast<uint8_t>(bytes[at + 4]), draco::GeometryAttribute::COLOR);

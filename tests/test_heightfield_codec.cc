@@ -77,7 +77,7 @@ TEST_F(HeightFieldCodec, MeetsTheRateTargetAndErrorFallsWithRate) {
     EXPECT_TRUE(report.target_met);
     EXPECT_EQ(report.file_bytes, bytes.size());
     EXPECT_EQ(report.container_bits + report.stream_header_bits + report.patch_header_bits +
-                  report.mask_bits + report.wavelet_header_bits + report.wavelet_bits,
+                  report.mask_bits + report.layer_bits + report.wavelet_header_bits + report.wavelet_bits,
               8 * bytes.size());
     const hf::PointList decoded = Decode(bytes);
     EXPECT_EQ(decoded.size(), report.output_points);
@@ -317,14 +317,17 @@ TEST_F(HeightFieldCodec, AllBitplanesReproducesTheResampledSurface) {
   hfdraco::HeightFieldEncoderOptions o;
   o.all_bitplanes = true;
   o.precompensation_iterations = 0;
-  const hf::PointList decoded = Decode(Encode(*cloud_, o));
+  hfdraco::HeightFieldEncodeReport report;
+  const hf::PointList decoded = Decode(Encode(*cloud_, o, &report));
   auto resampled = hfdraco::ResampleHeightFields(*cloud_, o);
   ASSERT_TRUE(resampled.ok());
   const hf::PointList reference = hfdraco::ExtractPositions(*resampled.value().points).value();
-  ASSERT_EQ(decoded.size(), reference.size());
+  // The patches' points, then the point layer's (the few input points no cell is near).
+  ASSERT_EQ(decoded.size(), reference.size() + report.layer_points);
+  EXPECT_LT(report.layer_points, reference.size() / 100);
   const double diagonal = hf::ComputeBoundingBox(*original_).diagonal();
   double worst = 0;
-  for (size_t i = 0; i < decoded.size(); ++i)
+  for (size_t i = 0; i < reference.size(); ++i)
     worst = std::max(worst, (decoded[i] - reference[i]).norm());
   // The finest bit plane is about 2^-20 d_B; float32 output adds ~1e-7 relative.
   EXPECT_LT(worst, 4e-6 * diagonal);
@@ -424,6 +427,72 @@ TEST(HeightFieldAttributes, NormalsAndColoursReachTheDecodedPoints) {
   }
   EXPECT_EQ(wrong_colour, 0u);
   EXPECT_GT(worst_normal, 0.95);  // 8-bit quantized normals of a sphere
+}
+
+// Points that are no surface: a plane with isolated points above it and a colour per point.
+// The patches carry the plane, the point layer the isolated points, each with its own colour;
+// at 8 bpp none is left out, and the report's counts add up.
+TEST(HeightFieldPointLayer, PointsOffTheSurfaceGoToTheLayer) {
+  const hftest::SampledSurface plane = hftest::SamplePlane(1.0, 0.01, 0.0);
+  hf::PointList points = plane.points;
+  const size_t surface_points = points.size();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  constexpr size_t kIsolated = 100;
+  for (size_t k = 0; k < kIsolated; ++k) points.emplace_back(u(rng), u(rng), 0.1 + 0.9 * u(rng));
+  std::unique_ptr<draco::PointCloud> pc = hftest::MakeDracoPointCloud(points, {});
+  draco::GeometryAttribute colour;
+  colour.Init(draco::GeometryAttribute::COLOR, nullptr, 3, draco::DT_UINT8, true, 3, 0);
+  const int colour_id = pc->AddAttribute(colour, true, pc->num_points());
+  for (uint32_t i = 0; i < pc->num_points(); ++i) {
+    const uint8_t rgb[3] = {static_cast<uint8_t>(i < surface_points ? 0 : 255), 0, 0};
+    pc->attribute(colour_id)->SetAttributeValue(draco::AttributeValueIndex(i), rgb);
+  }
+  for (double bpp : {1.0, 8.0}) {
+    hfdraco::HeightFieldEncoderOptions o;
+    o.bits_per_point = bpp;
+    hfdraco::HeightFieldEncodeReport report;
+    const std::string bytes = Encode(*pc, o, &report);
+    EXPECT_TRUE(report.target_met) << bpp;
+    EXPECT_LE(8.0 * bytes.size(), bpp * points.size()) << bpp;
+    EXPECT_EQ(report.container_bits + report.stream_header_bits + report.patch_header_bits +
+                  report.mask_bits + report.layer_bits + report.wavelet_header_bits +
+                  report.wavelet_bits,
+              8 * bytes.size());
+    // Many isolated points are farther than a cell from the patches' surface (others the
+    // partition gathers into patches of scattered points).
+    EXPECT_GE(report.uncovered_points, kIsolated / 3) << bpp;
+    EXPECT_LE(report.layer_points + report.left_out_points, report.uncovered_points);
+    EXPECT_GT(report.layer_points, 0u) << bpp;
+    auto decoded_or = hfdraco::DecodeBuffer(bytes.data(), bytes.size());
+    ASSERT_TRUE(decoded_or.ok()) << decoded_or.status().error_msg_string();
+    const draco::PointCloud &out = *decoded_or.value();
+    ASSERT_EQ(out.num_points(), report.output_points);
+    if (bpp < 8.0) continue;
+    EXPECT_LE(report.uncovered_points, kIsolated + surface_points / 50);
+    EXPECT_GE(static_cast<double>(out.num_points()), 0.98 * points.size());
+    // The layer's points follow the patches' points: each is an input point to within half a
+    // cell's diagonal, with that point's colour.
+    const hf::PointList positions = hfdraco::ExtractPositions(out).value();
+    const draco::PointAttribute *colours = out.GetNamedAttribute(draco::GeometryAttribute::COLOR);
+    ASSERT_NE(colours, nullptr);
+    ASSERT_GT(report.layer_step, 0.0);
+    const hf::KdTree3 input_tree(points);
+    for (size_t i = positions.size() - report.layer_points; i < positions.size(); ++i) {
+      const hf::Neighbour nb = input_tree.Nearest(positions[i]);
+      ASSERT_LE(std::sqrt(nb.sq_dist), 0.87 * report.layer_step + 1e-6) << i;
+      uint8_t c[3];
+      colours->GetValue(colours->mapped_index(draco::PointIndex(static_cast<uint32_t>(i))), c);
+      EXPECT_EQ(c[0], nb.index < surface_points ? 0 : 255) << i;
+    }
+    // The isolated points come back: in the layer, or on a patch made of scattered points
+    // whose surface passes near them.
+    const hf::KdTree3 decoded_tree(positions);
+    size_t reproduced = 0;
+    for (size_t k = surface_points; k < points.size(); ++k)
+      reproduced += std::sqrt(decoded_tree.Nearest(points[k]).sq_dist) <= 0.02;
+    EXPECT_GE(reproduced, kIsolated / 2);
+  }
 }
 
 TEST(HeightFieldErrors, BadInputsGiveClearErrors) {

@@ -205,7 +205,7 @@ TEST(Syntax, CoarseCellSizesRoundTripAndVersion2StillParses) {
 }
 
 TEST(Syntax, UnknownVersionsAndMantissaBitsAreRejected) {
-  for (int version : {1, 4}) {
+  for (int version : {1, 5}) {
     hf::StreamHeader s = SampleStreamHeader();
     s.version = static_cast<uint8_t>(version);
     hf::BitWriter w;

@@ -257,6 +257,8 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *refer
                extra->emplace_back("header_bits", std::to_string(report.stream_header_bits));
                extra->emplace_back("param_bits", std::to_string(report.patch_header_bits));
                extra->emplace_back("mask_bits", std::to_string(report.mask_bits));
+               extra->emplace_back("layer_bits", std::to_string(report.layer_bits));
+               extra->emplace_back("layer_points", std::to_string(report.layer_points));
                extra->emplace_back("wavelet_bits", std::to_string(report.wavelet_header_bits +
                                                                   report.wavelet_bits));
              }

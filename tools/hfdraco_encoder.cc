@@ -311,6 +311,14 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
   std::snprintf(line, sizeof(line), "  Patches: %zu, decoded points: %zu, grid scale %.3g\n",
                 r.patches, r.output_points, r.sampling_scale);
   *details += line;
+  std::snprintf(line, sizeof(line),
+                "  Input points: %zu carried by patches, %zu uncovered: %zu to the point layer "
+                "(%zu points, cell %.3g, %zu bits), %zu left out; %zu small patches left to "
+                "the layer\n",
+                r.input_points - r.uncovered_points, r.uncovered_points,
+                r.uncovered_points - r.left_out_points, r.layer_points, r.layer_step,
+                r.layer_bits, r.left_out_points, r.dropped_patches);
+  *details += line;
   if (r.rate_saturated) {
     std::snprintf(line, sizeof(line),
                   "  Note: every bit plane is coded at %.4f bits per point; more would buy "
@@ -360,9 +368,9 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
   }
   std::snprintf(line, sizeof(line),
                 "  Bits: container+attributes %zu, stream header %zu, plane parameters %zu,\n"
-                "        masks %zu, wavelet headers %zu, wavelet data %zu\n",
+                "        masks %zu, point layer %zu, wavelet headers %zu, wavelet data %zu\n",
                 r.container_bits, r.stream_header_bits, r.patch_header_bits, r.mask_bits,
-                r.wavelet_header_bits, r.wavelet_bits);
+                r.layer_bits, r.wavelet_header_bits, r.wavelet_bits);
   *details += line;
   return draco::OkStatus();
 }

@@ -89,11 +89,21 @@ struct HeightFieldEncoderOptions {
 
 struct HeightFieldEncodeReport {
   size_t input_points = 0;
-  size_t output_points = 0;  // decoded points (masked cells)
+  size_t output_points = 0;  // decoded points: masked cells and the point layer's
   size_t patches = 0;
+  // Where the input points went: input points farther than a cell from every patch point are
+  // uncovered; of those, the ones worth their bits at the rate go into the point layer
+  // (layer_points after merging those in one cell), the rest are left out.
+  size_t uncovered_points = 0;
+  size_t dropped_patches = 0;  // patches of a few points left to the layer (cheaper there)
+  size_t left_out_points = 0;  // uncovered, not in the layer
+  size_t layer_points = 0;
+  size_t layer_bits = 0;
+  double layer_step = 0.0;  // cell side of the layer's quantization (0 without a layer)
   size_t file_bytes = 0;
   // Bits by part (paper Table 1): Draco container and other attributes, stream header,
-  // plane parameters (patch headers), masks, wavelet stream headers, wavelet data.
+  // plane parameters (patch headers), masks, wavelet stream headers, wavelet data; the point
+  // layer's are layer_bits.
   size_t container_bits = 0;
   size_t stream_header_bits = 0;
   size_t patch_header_bits = 0;

@@ -611,6 +611,9 @@ hfdraco_status hfdraco_encode(const hfdraco_point_cloud *cloud,
       add("stream_header_bits", double(r.stream_header_bits));
       add("patch_header_bits", double(r.patch_header_bits));
       add("mask_bits", double(r.mask_bits));
+      add("layer_bits", double(r.layer_bits));
+      add("layer_points", double(r.layer_points));
+      add("uncovered_points", double(r.uncovered_points));
       add("wavelet_header_bits", double(r.wavelet_header_bits));
       add("wavelet_bits", double(r.wavelet_bits));
       add("target_bits_per_point", r.target_bits_per_point);

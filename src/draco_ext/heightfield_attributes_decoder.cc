@@ -25,7 +25,9 @@ bool HeightFieldAttributesDecoder::DecodePortableAttributes(draco::DecoderBuffer
                                           &consumed);
   if (!points.ok()) return owner_->Fail(ToDracoStatus(points.status()));
   in_buffer->Advance(static_cast<int64_t>(consumed));
-  const hf::PointList &p = points.value();
+  hf::PointList &p = points.value();
+  const hf::PointList &layer = owner_->layer_points();
+  p.insert(p.end(), layer.begin(), layer.end());
   if (p.size() != pc->num_points())
     return owner_->Fail(draco::Status(draco::Status::DRACO_ERROR, "point count mismatch"));
   att->Reset(p.size());

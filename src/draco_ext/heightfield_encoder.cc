@@ -16,7 +16,9 @@
 #include "hfcore/geometry/mls.h"
 #include "hfcore/geometry/neighbours.h"
 #include "hfcore/geometry/unique_points.h"
+#include "hfcore/coding/point_layer_encoder.h"
 #include "hfcore/mesh_distance.h"
+#include "hfcore/point_layer.h"
 #include "hfcore/metrics.h"
 #include "hfcore/parallel.h"
 #include "hfdraco/hfdraco.h"
@@ -523,58 +525,96 @@ void SetSamplingScale(double scale, const HeightFieldEncoderOptions &options,
 // decoder will produce.
 draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput &in,
                               const HeightFieldEncoderOptions &options, draco::EncoderBuffer *out,
-                              HeightFieldEncodeReport *report, hf::PointList *decoded_out) {
+                              HeightFieldEncodeReport *report, hf::PointList *decoded_out,
+                              const QualityMeter *meter) {
+  const bool points_metric =
+      options.quality_metric == HeightFieldEncoderOptions::QualityMetric::kPoints;
   HeightFieldEncodeReport &rep = *report;
   rep = HeightFieldEncodeReport();
   const hf::PointList &points = in.points;
   auto prepared_or = hf::PrepareHeightField(points, in.normals.empty() ? nullptr : &in.normals,
                                             in.codec);
   if (!prepared_or.ok()) return ToDracoStatus(prepared_or.status());
-  const hf::PreparedHeightField prepared = std::move(prepared_or).value();
+  const hf::PreparedHeightField full = std::move(prepared_or).value();
   if (options.log) {
     char line[160];
     std::snprintf(line, sizeof(line), "  %-18s %8.2f s\n  %-18s %8.2f s\n  %-18s %8.2f s",
-                  "masks", prepared.mask_seconds, "wavelet (cpu)", prepared.wavelet_seconds,
-                  "tarp (cpu)", prepared.tarp_seconds);
+                  "masks", full.mask_seconds, "wavelet (cpu)", full.wavelet_seconds,
+                  "tarp (cpu)", full.tarp_seconds);
     options.log(line);
   }
-
-  // Decoder-side view of our own geometry section: the encoder decodes its own output so
-  // that the positions it reports (and maps attributes onto) are exactly the decoder's.
-  size_t consumed = 0;
-  auto geometry_or = hf::ParseGeometrySection(prepared.geometry_section.data(),
-                                              prepared.geometry_section.size(), &consumed);
-  if (!geometry_or.ok()) return ToDracoStatus(geometry_or.status());
-  hf::GeometrySection geometry = std::move(geometry_or).value();
-
-  draco::PointCloud decoded;
-  DRACO_RETURN_IF_ERROR(BuildOutputCloud(input, points, in.input_index,
-                                         hf::ReconstructPoints(prepared.patches), options.threads,
-                                         &decoded));
-  const draco::EncoderOptions draco_options = MakeDracoOptions(options, decoded);
-
-  // Everything but the wavelet data: measure it with an empty position section.
-  auto empty_or =
-      hf::AssemblePositionSection(prepared, std::vector<size_t>(prepared.encodings.size(), 0));
-  if (!empty_or.ok()) return ToDracoStatus(empty_or.status());
-  const hf::PositionSection &empty = empty_or.value();
-  DRACO_RETURN_IF_ERROR(
-      EncodeContainer(decoded, draco_options, prepared.geometry_section, empty.bytes, out));
-  const double overhead_bytes = static_cast<double>(out->size() - empty.bytes.size());
-
   const double n_in = static_cast<double>(in.input_points);  // bits per *input* point
-  const double diagonal = prepared.bbox_diagonal;
+  const double diagonal = full.bbox_diagonal;
+  const bool lossless = options.all_bitplanes;
+  const bool quality_target = options.target_psnr > 0;
+
+  // The patches coded: all of `full`, or fewer (DropPatches). The encoder decodes its own
+  // geometry section, so that the positions it reports (and maps attributes onto) are
+  // exactly the decoder's.
+  const hf::PreparedHeightField *prepared = &full;
+  hf::PreparedHeightField reduced;
+  hf::GeometrySection geometry;
+  std::vector<uint32_t> patch_of_point;
+  hf::PointList resampled;
+  size_t consumed = 0;
+  auto use_patches = [&](const hf::PreparedHeightField *p) -> draco::Status {
+    prepared = p;
+    auto geometry_or = hf::ParseGeometrySection(p->geometry_section.data(),
+                                                p->geometry_section.size(), &consumed);
+    if (!geometry_or.ok()) return ToDracoStatus(geometry_or.status());
+    geometry = std::move(geometry_or).value();
+    resampled = hf::ReconstructPoints(p->patches, &patch_of_point);
+    return draco::OkStatus();
+  };
+  DRACO_RETURN_IF_ERROR(use_patches(&full));
+
+  hf::PointLayerChoice no_layer;
+  {
+    auto empty_layer = hf::EncodePointLayer(full.stream, {}, 0);
+    if (!empty_layer.ok()) return ToDracoStatus(empty_layer.status());
+    no_layer.section = std::move(empty_layer).value();
+  }
+  hf::PointLayerChoice layer = no_layer;
+  std::unique_ptr<draco::PointCloud> decoded_cloud;
+  draco::EncoderOptions draco_options = draco::EncoderOptions::CreateDefaultOptions();
+  std::vector<uint8_t> geometry_bytes;
   hf::PositionSection section;
   hf::PointList decoded_points;
-  if (options.target_psnr > 0) {
-    DRACO_ASSIGN_OR_RETURN(QualitySearchResult found,
-                           SearchForQuality(prepared, points, in.mesh.get(), &geometry, options,
-                                            &rep));
-    section = std::move(found.section);
-    decoded_points = std::move(found.points);
-  } else {
+  bool searched = false;
+  double position_budget = 0;  // bytes the last rate cut had for the position section
+  // One cut of the wavelet streams for the patches and layer in use, in what the rest of the
+  // file leaves of the budget. A quality target is searched once (on all patches); the
+  // layer only adds points the patches miss.
+  auto cut = [&]() -> draco::Status {
+    geometry_bytes = prepared->geometry_section;
+    geometry_bytes.insert(geometry_bytes.end(), layer.section.begin(), layer.section.end());
+    hf::PointList output = resampled;
+    output.insert(output.end(), layer.decoded.begin(), layer.decoded.end());
+    decoded_cloud = std::make_unique<draco::PointCloud>();
+    DRACO_RETURN_IF_ERROR(BuildOutputCloud(input, points, in.input_index, output,
+                                           options.threads, decoded_cloud.get()));
+    draco_options = MakeDracoOptions(options, *decoded_cloud);
+    // Everything but the wavelet data: measure it with an empty position section.
+    auto empty_or = hf::AssemblePositionSection(
+        *prepared, std::vector<size_t>(prepared->encodings.size(), 0));
+    if (!empty_or.ok()) return ToDracoStatus(empty_or.status());
+    const hf::PositionSection &empty = empty_or.value();
+    DRACO_RETURN_IF_ERROR(
+        EncodeContainer(*decoded_cloud, draco_options, geometry_bytes, empty.bytes, out));
+    const double overhead_bytes = static_cast<double>(out->size() - empty.bytes.size());
+    if (quality_target) {
+      if (!searched) {
+        DRACO_ASSIGN_OR_RETURN(QualitySearchResult found,
+                               SearchForQuality(*prepared, points, in.mesh.get(), &geometry,
+                                                options, &rep));
+        section = std::move(found.section);
+        decoded_points = std::move(found.points);
+        searched = true;
+      }
+      return draco::OkStatus();
+    }
     hf::RateTarget target;
-    if (options.all_bitplanes) {
+    if (lossless) {
       target.kind = hf::RateTarget::Kind::kLossless;
     } else {
       const double file_bytes = options.target_bytes > 0
@@ -583,15 +623,161 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       rep.target_bits_per_point = 8.0 * file_bytes / n_in;
       target.kind = hf::RateTarget::Kind::kSectionBytes;
       target.value = std::floor(std::max(0.0, file_bytes - overhead_bytes));
+      position_budget = target.value;
     }
-    auto section_or = hf::AllocatePositions(prepared, target);
+    auto section_or = hf::AllocatePositions(*prepared, target);
     if (!section_or.ok()) return ToDracoStatus(section_or.status());
     section = std::move(section_or).value();
     auto decoded_or = hf::DecodePositionSection(&geometry, section.bytes.data(),
                                                 section.bytes.size(), &consumed);
     if (!decoded_or.ok()) return ToDracoStatus(decoded_or.status());
     decoded_points = std::move(decoded_or).value();
+    return draco::OkStatus();
+  };
+  auto choose_layer = [&]() -> draco::StatusOr<hf::PointLayerChoice> {
+    // At most half of what the wavelets had: beyond, the price of their bits would rise.
+    const size_t max_bytes = lossless || quality_target
+                                 ? SIZE_MAX
+                                 : static_cast<size_t>(0.5 * position_budget);
+    auto layer_or = hf::ChoosePointLayer(prepared->stream, points, prepared->patches, resampled,
+                                         patch_of_point, lossless ? 0.0 : section.lambda,
+                                         max_bytes, options.threads);
+    if (!layer_or.ok()) return ToDracoStatus(layer_or.status());
+    return std::move(layer_or).value();
+  };
+
+  // What a cut produced, to compare two and keep one.
+  struct Outcome {
+    const hf::PreparedHeightField *prepared = nullptr;
+    hf::PointLayerChoice layer;
+    hf::PositionSection section;
+    hf::PointList decoded_points;
+    std::unique_ptr<draco::PointCloud> cloud;
+    draco::EncoderOptions draco_options = draco::EncoderOptions::CreateDefaultOptions();
+    std::vector<uint8_t> geometry_bytes;
+  };
+  auto keep = [&]() {
+    Outcome o;
+    o.prepared = prepared;
+    o.layer = layer;
+    o.section = section;
+    o.decoded_points = decoded_points;
+    o.cloud = std::move(decoded_cloud);
+    o.draco_options = draco_options;
+    o.geometry_bytes = geometry_bytes;
+    return o;
+  };
+  auto restore = [&](Outcome *o) -> draco::Status {
+    DRACO_RETURN_IF_ERROR(use_patches(o->prepared));
+    layer = std::move(o->layer);
+    section = std::move(o->section);
+    decoded_points = std::move(o->decoded_points);
+    decoded_cloud = std::move(o->cloud);
+    draco_options = o->draco_options;
+    geometry_bytes = std::move(o->geometry_bytes);
+    return draco::OkStatus();
+  };
+  // The cut with a layer chosen at its price; without the layer if that misses a target the
+  // cut alone met (the layer cost the wavelets more than the price said).
+  auto cut_with_layer = [&]() -> draco::Status {
+    const bool met_alone = section.target_met;
+    if (!lossless && !(section.lambda > 0)) return draco::OkStatus();
+    DRACO_ASSIGN_OR_RETURN(hf::PointLayerChoice candidate, choose_layer());
+    if (candidate.decoded.empty()) {
+      layer.uncovered = candidate.uncovered;
+      return draco::OkStatus();
+    }
+    const size_t uncovered = candidate.uncovered;
+    layer = std::move(candidate);
+    DRACO_RETURN_IF_ERROR(cut());
+    if (!quality_target && !section.target_met && met_alone) {
+      layer = no_layer;
+      layer.uncovered = uncovered;
+      DRACO_RETURN_IF_ERROR(cut());
+    }
+    return draco::OkStatus();
+  };
+
+  // First the wavelet streams alone: their cut gives the price of a bit (lambda), by which
+  // the point layer is chosen (hfcore/point_layer.h); then the streams are cut again in what
+  // the layer leaves of the budget.
+  DRACO_RETURN_IF_ERROR(cut());
+  const double lambda = section.lambda;
+  const std::vector<hf::WaveletStreamHeader> first_streams = section.streams;
+  DRACO_RETURN_IF_ERROR(cut_with_layer());
+  if (!lossless && !quality_target && lambda > 0) {
+    // Patches of a few points that cost more, frame, mask and heights, than their points
+    // would in the layer (at its measured bits per point, or a guess) can go. Up to 256
+    // points: autzen_lidar at 8 bpp, E_rms 1.15 with 64, 0.96 with 256 (the same with 1024).
+    // The price of a bit only estimates what the patch's surface is worth, so the file with
+    // them dropped is measured against the one with all patches, and the better kept.
+    constexpr uint32_t kMaxDroppedPatchPoints = 256;
+    const double step = std::ldexp(1.0, hf::LayerStepExponent(lambda, full.stream));
+    const double layer_bits_per_point =
+        layer.decoded.empty() ? hf::kLayerBitsPerPointGuess : layer.bits_per_point;
+    std::vector<uint8_t> drop(full.patches.patches.size(), 0);
+    size_t dropped = 0;
+    for (size_t i = 0; i < drop.size(); ++i) {
+      const hf::Patch &patch = full.patches.patches[i];
+      if (patch.source_points > kMaxDroppedPatchPoints) continue;
+      double wavelet_bits = 0, distortion = 0;
+      for (const hf::TarpTruncationPoint &t : full.encodings[i].points)
+        if (static_cast<uint32_t>(t.passes) == first_streams[i].passes) {
+          wavelet_bits = t.passes ? 8.0 * static_cast<double>(t.bytes) : 0.0;
+          distortion = t.distortion;
+          break;
+        }
+      const double n = std::max<double>(1.0, patch.source_points);
+      const double per_point = n / std::max<double>(1.0, static_cast<double>(patch.MaskedCount()));
+      const double patch_cost =
+          hf::PatchSideBits(full, i) + wavelet_bits + lambda * distortion * per_point;
+      const double layer_cost = n * (layer_bits_per_point + lambda * 0.25 * step * step);
+      drop[i] = layer_cost < patch_cost;
+      dropped += drop[i];
+    }
+    if (dropped > 0 && dropped < drop.size()) {
+      std::unique_ptr<QualityMeter> own_meter;
+      if (meter == nullptr) {
+        own_meter = std::make_unique<QualityMeter>(points, in.mesh.get(), options.threads);
+        meter = own_meter.get();
+      }
+      // Against a mesh the points figure (e_mesh_sym); else E_rms, surface against surface:
+      // without faces the points figure measures decoded points against the input's MLS
+      // surface, which input points off any surface (the layer's) miss by their own noise.
+      const bool use_points = points_metric && in.mesh != nullptr;
+      auto error_of = [&](const hf::PointList &patch_points, const hf::PointList &layer_points) {
+        hf::PointList all = patch_points;
+        all.insert(all.end(), layer_points.begin(), layer_points.end());
+        const QualityFigures f = meter->Measure(all);
+        return use_points ? f.points : f.mls;
+      };
+      const bool all_met = section.target_met;
+      const double all_error = error_of(decoded_points, layer.decoded);
+      Outcome with_all = keep();
+      auto reduced_or = hf::DropPatches(full, drop);
+      if (!reduced_or.ok()) return ToDracoStatus(reduced_or.status());
+      reduced = std::move(reduced_or).value();
+      DRACO_RETURN_IF_ERROR(use_patches(&reduced));
+      layer = no_layer;
+      DRACO_RETURN_IF_ERROR(cut());
+      DRACO_RETURN_IF_ERROR(cut_with_layer());
+      const double reduced_error = error_of(decoded_points, layer.decoded);
+      const bool better = (section.target_met && !all_met) ||
+                          (section.target_met == all_met && reduced_error < all_error);
+      if (options.log) {
+        char line[200];
+        std::snprintf(line, sizeof(line),
+                      "  point layer: %zu small patches dropped -> %s %.3f units (all patches "
+                      "%.3f): %s",
+                      dropped, use_points ? "points" : "E_rms", reduced_error / (1e-4 * diagonal),
+                      all_error / (1e-4 * diagonal), better ? "dropped" : "kept");
+        options.log(line);
+      }
+      if (!better) DRACO_RETURN_IF_ERROR(restore(&with_all));
+    }
   }
+  decoded_points.insert(decoded_points.end(), layer.decoded.begin(), layer.decoded.end());
+  draco::PointCloud &decoded = *decoded_cloud;
   draco::PointAttribute *pos =
       decoded.attribute(decoded.GetNamedAttributeId(draco::GeometryAttribute::POSITION));
   for (size_t i = 0; i < decoded_points.size(); ++i) {
@@ -601,36 +787,48 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     pos->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), xyz);
   }
   DRACO_RETURN_IF_ERROR(
-      EncodeContainer(decoded, draco_options, prepared.geometry_section, section.bytes, out));
+      EncodeContainer(decoded, draco_options, geometry_bytes, section.bytes, out));
 
+  rep.dropped_patches = full.patches.patches.size() - prepared->patches.patches.size();
+  rep.layer_points = layer.decoded.size();
+  rep.layer_bits = layer.section.size() * 8;
+  rep.uncovered_points = layer.uncovered;
+  rep.left_out_points = layer.uncovered - layer.chosen;
+  rep.layer_step = layer.decoded.empty() ? 0.0 : std::ldexp(1.0, layer.step_exponent);
   rep.input_points = in.input_points;
   rep.output_points = decoded.num_points();
-  rep.patches = prepared.patches.patches.size();
+  rep.patches = prepared->patches.patches.size();
   rep.file_bytes = out->size();
-  rep.stream_header_bits = prepared.stream_header_bits;
-  rep.patch_header_bits = prepared.patch_header_bits;
-  rep.mask_bits = prepared.mask_bits;
+  rep.stream_header_bits = prepared->stream_header_bits;
+  rep.patch_header_bits = prepared->patch_header_bits;
+  rep.mask_bits = prepared->mask_bits;
   rep.wavelet_header_bits = section.stream_header_bits;
   rep.wavelet_bits = section.wavelet_bytes * 8;
   rep.container_bits = rep.file_bytes * 8 - rep.stream_header_bits - rep.patch_header_bits -
-                       rep.mask_bits - rep.wavelet_header_bits - rep.wavelet_bits;
+                       rep.mask_bits - rep.layer_bits - rep.wavelet_header_bits -
+                       rep.wavelet_bits;
   if (options.target_psnr <= 0) rep.target_met = section.target_met;
   rep.bbox_diagonal = diagonal;
   rep.estimated_height_rms_units =
       std::sqrt(section.distortion / std::max<double>(1.0, static_cast<double>(rep.output_points))) /
       (1e-4 * diagonal);
-  rep.geometry_report = hf::FormatReport(prepared.geometry_report);
-  for (const hf::StageTiming &t : prepared.geometry_report.stages)
+  rep.geometry_report = hf::FormatReport(prepared->geometry_report);
+  for (const hf::StageTiming &t : prepared->geometry_report.stages)
     rep.stage_seconds.emplace_back(t.stage, t.seconds);
-  rep.stage_seconds.emplace_back("masks", prepared.mask_seconds);
-  rep.stage_seconds.emplace_back("wavelet", prepared.wavelet_seconds);
-  rep.stage_seconds.emplace_back("tarp", prepared.tarp_seconds);
+  rep.stage_seconds.emplace_back("masks", prepared->mask_seconds);
+  rep.stage_seconds.emplace_back("wavelet", prepared->wavelet_seconds);
+  rep.stage_seconds.emplace_back("tarp", prepared->tarp_seconds);
   rep.sampling_scale = in.codec.geometry.parameterization.sampling_scale;
   if (!options.all_bitplanes && options.target_psnr <= 0 && rep.target_met &&
       static_cast<double>(rep.file_bytes) < 0.98 * rep.target_bits_per_point * n_in / 8.0)
     rep.rate_saturated = true;  // every bit plane coded: more bits would buy nothing here
-  if (in.mesh) MeasureBorderError(prepared.patches, decoded_points, *in.mesh, options.threads,
-                                  1e-4 * diagonal, &rep);
+  if (in.mesh) {
+    const hf::PointList patch_points(decoded_points.begin(),
+                                     decoded_points.end() - static_cast<std::ptrdiff_t>(
+                                                                layer.decoded.size()));
+    MeasureBorderError(prepared->patches, patch_points, *in.mesh, options.threads,
+                       1e-4 * diagonal, &rep);
+  }
   if (decoded_out) *decoded_out = std::move(decoded_points);
   return draco::OkStatus();
 }
@@ -648,7 +846,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   const bool rate_target = options.target_psnr <= 0 && !options.all_bitplanes;
   if (options.sampling_scale > 0 || !rate_target) {
     SetSamplingScale(options.sampling_scale > 0 ? options.sampling_scale : 1.0, options, &in.codec);
-    return EncodeWithInput(input, in, options, out, &rep, nullptr);
+    return EncodeWithInput(input, in, options, out, &rep, nullptr, nullptr);
   }
   const QualityMeter meter(in.points, in.mesh.get(), options.threads);
   const bool points_metric =
@@ -676,7 +874,8 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
     c->scale = scale;
     SetSamplingScale(scale, options, &in.codec);
     hf::PointList decoded;
-    DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, &c->bytes, &c->report, &decoded));
+    DRACO_RETURN_IF_ERROR(
+        EncodeWithInput(input, in, options, &c->bytes, &c->report, &decoded, &meter));
     if (tried.empty() && c->report.output_points > 0) {
       // Other attributes (normals, colours) cost bits per decoded point too, a bit per point
       // each or more, which a denser grid multiplies.

@@ -1,12 +1,14 @@
 #include "draco_ext/heightfield_point_cloud_decoder.h"
 
 #include <memory>
+#include <limits>
 #include <string>
 
 #include "draco/compression/attributes/linear_sequencer.h"
 #include "draco/compression/attributes/sequential_attribute_decoders_controller.h"
 #include "draco_ext/heightfield_attributes_decoder.h"
 #include "draco_ext/method_ids.h"
+#include "hfcore/coding/point_layer_decoder.h"
 #include "draco_ext/status_convert.h"
 
 namespace hfdraco {
@@ -65,7 +67,16 @@ bool HeightFieldPointCloudDecoder::DecodeGeometryData() {
   if (!parsed.ok()) return Fail(ToDracoStatus(parsed.status()));
   geometry_ = std::move(parsed).value();
   in->Advance(static_cast<int64_t>(consumed));
-  point_cloud()->set_num_points(static_cast<draco::PointIndex::ValueType>(geometry_.num_points));
+  auto layer = hf::DecodePointLayer(geometry_.stream,
+                                    reinterpret_cast<const uint8_t *>(in->data_head()),
+                                    static_cast<size_t>(in->remaining_size()), &consumed);
+  if (!layer.ok()) return Fail(ToDracoStatus(layer.status()));
+  layer_points_ = std::move(layer).value();
+  in->Advance(static_cast<int64_t>(consumed));
+  const uint64_t total = static_cast<uint64_t>(geometry_.num_points) + layer_points_.size();
+  if (total > std::numeric_limits<draco::PointIndex::ValueType>::max())
+    return Fail(draco::Status(draco::Status::DRACO_ERROR, "too many points"));
+  point_cloud()->set_num_points(static_cast<draco::PointIndex::ValueType>(total));
   return true;
 }
 

@@ -18,6 +18,8 @@ constexpr int64_t kMaxOtherAttributeBytesPerPoint = 256;
 class HeightFieldPointCloudDecoder : public draco::PointCloudDecoder {
  public:
   hf::GeometrySection *geometry() { return &geometry_; }
+  // The point layer's points, decoded with the geometry: they follow the patches' points.
+  const hf::PointList &layer_points() const { return layer_points_; }
   // The first error met while decoding (OK if none was recorded).
   const draco::Status &error() const { return error_; }
   bool Fail(const draco::Status &status);
@@ -31,6 +33,7 @@ class HeightFieldPointCloudDecoder : public draco::PointCloudDecoder {
 
  private:
   hf::GeometrySection geometry_;
+  hf::PointList layer_points_;
   draco::Status error_;
   int64_t other_attribute_bytes_ = 0;
 };

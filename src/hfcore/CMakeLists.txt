@@ -6,6 +6,7 @@ add_library(hfcore STATIC
   mesh_distance.cc
   encoder.cc
   decoder.cc
+  point_layer.cc
   # geometry/: neighbours, normals, MLS, partition, parameterization, resampling
   geometry/neighbours.cc
   geometry/normals.cc
@@ -32,6 +33,8 @@ add_library(hfcore STATIC
   coding/tarp_decoder.cc
   coding/tarp_interleave.cc
   coding/rate_allocation.cc
+  coding/point_layer_encoder.cc
+  coding/point_layer_decoder.cc
 )
 target_include_directories(hfcore PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)

@@ -162,6 +162,84 @@ void PrecompensateSmoothing(const MlsOptions &mls_options, int threads, PatchSet
 
 }  // namespace
 
+namespace {
+
+// Stream header, patch headers and masks of `out`'s patches into out->geometry_section.
+Status WriteGeometrySection(PreparedHeightField *prepared) {
+  PreparedHeightField &out = *prepared;
+  out.stream.num_patches = static_cast<uint32_t>(out.patches.patches.size());
+  uint64_t total_cells = 0;
+  for (const Patch &p : out.patches.patches) total_cells += p.frame.cell_count();
+  if (total_cells > kMaxTotalCells) return InvalidArgument("patch grids too large to code");
+
+  // Masks: one adaptive arithmetic-coded stream for all patches.
+  auto t0 = std::chrono::steady_clock::now();
+  ArithmeticEncoder mask_coder;
+  MaskModels mask_models;
+  for (const Patch &p : out.patches.patches)
+    HF_RETURN_IF_ERROR(EncodeMask(p.mask, p.frame.width, p.frame.height, &mask_coder, &mask_models));
+  std::vector<uint8_t> mask_stream = mask_coder.Finish();
+  // The decoder's cap on cells per mask byte (syntax.h): zeros past the end are implied anyway.
+  if (mask_stream.size() < MinMaskBytes(total_cells)) mask_stream.resize(MinMaskBytes(total_cells), 0);
+  out.mask_seconds = Seconds(t0);
+
+  // Cell exponents are coded from the median one (one bit where they equal it).
+  if (!out.headers.empty()) {
+    std::vector<int> exponents;
+    for (const PatchHeader &h : out.headers) exponents.push_back(h.cell_exponent);
+    std::nth_element(exponents.begin(), exponents.begin() + exponents.size() / 2, exponents.end());
+    out.stream.cell_exponent_base = static_cast<int8_t>(exponents[exponents.size() / 2]);
+  }
+  BitWriter header;
+  WriteStreamHeader(out.stream, &header);
+  out.stream_header_bits = header.bit_count();
+  for (const PatchHeader &h : out.headers) WritePatchHeader(out.stream, h, &header);
+  out.patch_header_bits = header.bit_count() - out.stream_header_bits;
+  header.WriteExpGolomb(mask_stream.size(), 10);
+  out.stream_header_bits = header.bytes().size() * 8 - out.patch_header_bits;
+  out.geometry_section = header.bytes();
+  out.geometry_section.insert(out.geometry_section.end(), mask_stream.begin(), mask_stream.end());
+  out.mask_bits = mask_stream.size() * 8;
+  return Status::Ok();
+}
+
+}  // namespace
+
+double PatchSideBits(const PreparedHeightField &prepared, size_t patch) {
+  BitWriter header;
+  WritePatchHeader(prepared.stream, prepared.headers[patch], &header);
+  const Patch &p = prepared.patches.patches[patch];
+  ArithmeticEncoder coder;
+  MaskModels models;  // the models restart at every patch, so its mask costs the same alone
+  if (!EncodeMask(p.mask, p.frame.width, p.frame.height, &coder, &models).ok()) return INFINITY;
+  return static_cast<double>(header.bit_count() + 8 * coder.Finish().size());
+}
+
+StatusOr<PreparedHeightField> DropPatches(const PreparedHeightField &prepared,
+                                          const std::vector<uint8_t> &drop) {
+  const size_t n = prepared.patches.patches.size();
+  if (drop.size() != n) return InternalError("DropPatches: one flag per patch needed");
+  PreparedHeightField out;
+  out.stream = prepared.stream;
+  out.geometry_report = prepared.geometry_report;
+  out.input_points = prepared.input_points;
+  out.bbox_diagonal = prepared.bbox_diagonal;
+  out.wavelet_seconds = prepared.wavelet_seconds;
+  out.tarp_seconds = prepared.tarp_seconds;
+  out.precompensation_seconds = prepared.precompensation_seconds;
+  for (size_t i = 0; i < n; ++i) {
+    if (drop[i]) continue;
+    out.headers.push_back(prepared.headers[i]);
+    out.patches.patches.push_back(prepared.patches.patches[i]);
+    out.layouts.push_back(prepared.layouts[i]);
+    out.encodings.push_back(prepared.encodings[i]);
+    out.coefficients.push_back(prepared.coefficients[i]);
+  }
+  out.resampled_points = out.patches.MaskedCount();
+  HF_RETURN_IF_ERROR(WriteGeometrySection(&out));
+  return out;
+}
+
 StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
                                                  const PointList *normals,
                                                  const CodecOptions &options) {
@@ -214,39 +292,7 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
       return InternalError("resampled patch does not match its quantized frame");
     out.headers.push_back(candidate_headers[patch.cluster_index]);
   }
-  out.stream.num_patches = static_cast<uint32_t>(out.patches.patches.size());
-  uint64_t total_cells = 0;
-  for (const Patch &p : out.patches.patches) total_cells += p.frame.cell_count();
-  if (total_cells > kMaxTotalCells) return InvalidArgument("patch grids too large to code");
-
-  // Masks: one adaptive arithmetic-coded stream for all patches.
-  auto t0 = std::chrono::steady_clock::now();
-  ArithmeticEncoder mask_coder;
-  MaskModels mask_models;
-  for (const Patch &p : out.patches.patches)
-    HF_RETURN_IF_ERROR(EncodeMask(p.mask, p.frame.width, p.frame.height, &mask_coder, &mask_models));
-  std::vector<uint8_t> mask_stream = mask_coder.Finish();
-  // The decoder's cap on cells per mask byte (syntax.h): zeros past the end are implied anyway.
-  if (mask_stream.size() < MinMaskBytes(total_cells)) mask_stream.resize(MinMaskBytes(total_cells), 0);
-  out.mask_seconds = Seconds(t0);
-
-  // Cell exponents are coded from the median one (one bit where they equal it).
-  if (!out.headers.empty()) {
-    std::vector<int> exponents;
-    for (const PatchHeader &h : out.headers) exponents.push_back(h.cell_exponent);
-    std::nth_element(exponents.begin(), exponents.begin() + exponents.size() / 2, exponents.end());
-    out.stream.cell_exponent_base = static_cast<int8_t>(exponents[exponents.size() / 2]);
-  }
-  BitWriter header;
-  WriteStreamHeader(out.stream, &header);
-  out.stream_header_bits = header.bit_count();
-  for (const PatchHeader &h : out.headers) WritePatchHeader(out.stream, h, &header);
-  out.patch_header_bits = header.bit_count() - out.stream_header_bits;
-  header.WriteExpGolomb(mask_stream.size(), 10);
-  out.stream_header_bits = header.bytes().size() * 8 - out.patch_header_bits;
-  out.geometry_section = header.bytes();
-  out.geometry_section.insert(out.geometry_section.end(), mask_stream.begin(), mask_stream.end());
-  out.mask_bits = mask_stream.size() * 8;
+  HF_RETURN_IF_ERROR(WriteGeometrySection(&out));
 
   // Wavelet transform and full embedded stream per patch (independent: in parallel).
   const size_t n = out.patches.patches.size();
@@ -360,6 +406,7 @@ StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
                                                                           prepared.resampled_points)));
       HF_ASSIGN_OR_RETURN(PositionSection s, AssemblePositionSection(prepared, chosen_from(a)));
       s.target_met = a.target_met;
+      s.lambda = a.lambda;
       return s;
     }
     case RateTarget::Kind::kSectionBytes: {
@@ -376,6 +423,7 @@ StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
       for (int attempt = 0; attempt < 10; ++attempt) {
         HF_ASSIGN_OR_RETURN(RateAllocation a, AllocateForRate(curves, budget));
         HF_ASSIGN_OR_RETURN(PositionSection s, AssemblePositionSection(prepared, chosen_from(a)));
+        s.lambda = a.lambda;
         const double size = static_cast<double>(s.bytes.size());
         if (size <= target.value) {
           fits_budget = std::max(fits_budget, budget);

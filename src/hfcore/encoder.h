@@ -60,6 +60,14 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
                                                  const PointList *normals,
                                                  const CodecOptions &options);
 
+// Bits a patch costs whatever its heights: its header (frame) and its mask.
+double PatchSideBits(const PreparedHeightField &prepared, size_t patch);
+
+// The same prepared field without the flagged patches (their points are left to the point
+// layer): headers, masks and the geometry section are rewritten, the streams kept.
+StatusOr<PreparedHeightField> DropPatches(const PreparedHeightField &prepared,
+                                          const std::vector<uint8_t> &drop);
+
 struct RateTarget {
   enum class Kind {
     kSectionBytes,      // the position section must fit in `value` bytes
@@ -76,6 +84,9 @@ struct PositionSection {
   size_t stream_header_bits = 0;             // the position header (padded)
   size_t wavelet_bytes = 0;                  // the interleaved tarp stream
   double distortion = 0;                     // sum of squared height errors (encoder's count)
+  // Bits per unit of squared height error at the cut (rate_allocation.h); 0 when every pass
+  // is coded or nothing beyond the cheapest points.
+  double lambda = 0;
   bool target_met = true;
 };
 

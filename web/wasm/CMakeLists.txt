@@ -37,6 +37,7 @@ set(HFDRACO_DECODER_SOURCES
   ${hf}/coding/wavelet.cc
   ${hf}/coding/tarp_decoder.cc
   ${hf}/coding/tarp_interleave.cc
+  ${hf}/coding/point_layer_decoder.cc
   ${ext}/status_convert.cc
   ${ext}/decode.cc
   ${ext}/heightfield_decoder.cc
@@ -175,6 +176,8 @@ set(HFDRACO_ENCODER_SOURCES
   ${hf}/coding/mask_encoder.cc
   ${hf}/coding/tarp_encoder.cc
   ${hf}/coding/rate_allocation.cc
+  ${hf}/coding/point_layer_encoder.cc
+  ${hf}/point_layer.cc
   ${ext}/point_conversion.cc
   ${ext}/heightfield_encoder.cc
   ${ext}/heightfield_point_cloud_encoder.cc

@@ -103,6 +103,54 @@ Status ParseStreamHeader(BitReader *r, StreamHeader *h) {
   return Status::Ok();
 }
 
+void WritePointLayerHeader(const PointLayerHeader &h, BitWriter *w) {
+  w->WriteExpGolomb(h.count, 0);
+  if (h.count == 0) return;
+  WriteSigned(w, h.step_exponent, 8);
+  for (int32_t o : h.origin) w->WriteSignedExpGolomb(o, 8);
+  for (uint8_t b : h.bits) w->WriteBits(b, 5);
+  w->WriteExpGolomb(h.stream_bytes, 8);
+}
+
+Status ParsePointLayerHeader(BitReader *r, PointLayerHeader *h) {
+  *h = PointLayerHeader();
+  const uint64_t count = r->ReadExpGolomb(0);
+  if (!r->ok()) return CorruptData("point layer header is truncated");
+  if (count > kMaxLayerPoints)
+    return CorruptData("point layer: " + std::to_string(count) + " points (at most " +
+                       std::to_string(kMaxLayerPoints) + ")");
+  h->count = static_cast<uint32_t>(count);
+  if (count == 0) return Status::Ok();
+  h->step_exponent = static_cast<int8_t>(ReadSigned(r, 8));
+  for (int32_t &o : h->origin) {
+    const int64_t v = r->ReadSignedExpGolomb(8);
+    if (r->ok() && (v < INT32_MIN || v > INT32_MAX))
+      return CorruptData("point layer header: origin out of range");
+    o = static_cast<int32_t>(v);
+  }
+  int total_bits = 0;
+  for (uint8_t &b : h->bits) {
+    b = static_cast<uint8_t>(r->ReadBits(5));
+    total_bits += b;
+  }
+  const uint64_t stream_bytes = r->ReadExpGolomb(8);
+  if (!r->ok()) return CorruptData("point layer header is truncated");
+  for (uint8_t b : h->bits)
+    if (b > kMaxLayerAxisBits) return CorruptData("point layer header: bad grid bits");
+  // Distinct cells: a grid of 2^total_bits cells holds at most that many points.
+  if (total_bits < 27 && count > (uint64_t{1} << total_bits))
+    return CorruptData("point layer: " + std::to_string(count) + " points on a grid of " +
+                       std::to_string(uint64_t{1} << total_bits) + " cells");
+  if (stream_bytes > r->bits_left() / 8)
+    return CorruptData("point layer: truncated stream");
+  if (count > kMaxLayerPointsPerByte * stream_bytes)
+    return CorruptData("point layer: " + std::to_string(count) + " points in " +
+                       std::to_string(stream_bytes) + " bytes (at most " +
+                       std::to_string(kMaxLayerPointsPerByte) + " per byte)");
+  h->stream_bytes = static_cast<uint32_t>(stream_bytes);
+  return Status::Ok();
+}
+
 void WritePatchHeader(const StreamHeader &s, const PatchHeader &h, BitWriter *w) {
   for (uint32_t o : h.origin) w->WriteBits(o, s.origin_bits);
   w->WriteBits(h.rotation_largest, 2);

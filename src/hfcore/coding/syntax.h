@@ -20,7 +20,10 @@ namespace hf {
 // 3: the cell size's precision is set per stream (cell_mantissa_bits) and its exponent is coded
 //    relative to a stream-wide base, so that low rates can spend fewer bits on frames. Version 2
 //    streams (12 mantissa bits, absolute 8-bit exponents) are still read.
-constexpr uint8_t kHeightFieldSyntaxVersion = 3;
+// 4: a point layer follows the geometry section (PointLayerHeader below): the points that no
+//    patch carries. Versions 2 and 3 have none.
+constexpr uint8_t kHeightFieldSyntaxVersion = 4;
+constexpr uint8_t kFirstVersionWithPointLayer = 4;
 constexpr uint8_t kOldestReadableSyntaxVersion = 2;
 constexpr int kMaxCellMantissaBits = 12;
 
@@ -41,6 +44,12 @@ constexpr uint32_t kMaxPassesPerPatch = 2 * kMaxBitplanes - 1;
 // pads the stream with zero bytes, which decode as the zeros a decoder reads past the end.
 constexpr uint64_t kMaxCellsPerMaskByte = 1024;   // sum W*H <= this * mask bytes
 constexpr uint64_t kMaxCellPassesPerByte = 8192;  // sum W*H*passes <= this * (mask + stream)
+// The point layer: a decoder spends time and memory per point, and a run of zero bytes can
+// describe many (a full block of cells costs no bits), so the count is tied to the bytes too;
+// the encoder pads where a layer would break the ratio.
+constexpr uint32_t kMaxLayerPoints = 1u << 26;
+constexpr uint64_t kMaxLayerPointsPerByte = 64;
+constexpr int kMaxLayerAxisBits = 31;
 
 // Fewest mask bytes, and fewest position-stream bytes, the caps allow.
 uint64_t MinMaskBytes(uint64_t total_cells);
@@ -98,6 +107,20 @@ struct PositionHeader {
 void WritePositionHeader(const StreamHeader &s, const PositionHeader &h, BitWriter *w);
 Status ParsePositionHeader(const StreamHeader &s, uint32_t num_patches, BitReader *r,
                            PositionHeader *h);
+
+// Version 4, after the geometry section: points coded on their own, on a grid of cells of
+// side 2^step_exponent whose corner is box_min + origin * 2^step_exponent, 2^bits[a] cells
+// along axis a; a point decodes to the centre of its cell. The kd-tree of split counts that
+// places them (point_layer_encoder.h) takes the `stream_bytes` after this header.
+struct PointLayerHeader {
+  uint32_t count = 0;  // 0: the layer is empty and nothing else follows
+  int8_t step_exponent = 0;
+  std::array<int32_t, 3> origin = {0, 0, 0};
+  std::array<uint8_t, 3> bits = {0, 0, 0};  // 0..kMaxLayerAxisBits
+  uint32_t stream_bytes = 0;
+};
+void WritePointLayerHeader(const PointLayerHeader &h, BitWriter *w);
+Status ParsePointLayerHeader(BitReader *r, PointLayerHeader *h);
 
 // The decoded frame of a patch, as the decoder (and therefore the encoder's resampler) uses
 // it. Computed from the quantized fields with +, -, *, / and sqrt only, so that every

@@ -1,0 +1,152 @@
+#include "hfcore/point_layer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "hfcore/coding/point_layer_decoder.h"
+#include "hfcore/coding/point_layer_encoder.h"
+#include "hfcore/geometry/mls.h"
+#include "hfcore/geometry/neighbours.h"
+#include "hfcore/metrics.h"
+#include "hfcore/parallel.h"
+
+namespace hf {
+namespace {
+
+struct Uncovered {
+  uint32_t index;
+  double sq_dist;  // to the nearest resampled point
+};
+
+}  // namespace
+
+int LayerStepExponent(double lambda, const StreamHeader &stream) {
+  if (!(lambda > 0)) return stream.height_min_exponent;
+  const double e = std::floor(std::log2(8.0 / std::sqrt(lambda)));
+  return static_cast<int>(std::max(-128.0, std::min(127.0, e)));
+}
+
+StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const PointList &input,
+                                            const PatchSet &patches, const PointList &resampled,
+                                            const std::vector<uint32_t> &patch_of_point,
+                                            double lambda, size_t max_bytes, int threads) {
+  PointLayerChoice choice;
+  // Candidates: farther than a cell from the nearest patch point.
+  std::vector<double> sq_dist(input.size(), 0.0), cell(input.size(), 0.0);
+  std::vector<uint8_t> candidate(input.size(), 1);
+  if (!resampled.empty()) {
+    const KdTree3 tree(resampled);
+    ParallelFor(input.size(), threads, [&](size_t i) {
+      const Neighbour nb = tree.Nearest(input[i]);
+      const double h = patches.patches[patch_of_point[nb.index]].frame.cell_size;
+      sq_dist[i] = nb.sq_dist;
+      cell[i] = h;
+      candidate[i] = nb.sq_dist > h * h;
+    });
+  }
+  std::vector<Uncovered> uncovered;
+  for (size_t i = 0; i < input.size(); ++i)
+    if (candidate[i]) uncovered.push_back({static_cast<uint32_t>(i), sq_dist[i]});
+  // What leaving a point out costs is its distance to the surface the decoded points define
+  // (their MLS surface, as the metrics measure it), not to the nearest of them: across a gap
+  // between cells, a tilted grid or a hole the surface spans anyway, that is much less. A
+  // projection counts only where it lands among the decoded points (within two cells of one):
+  // far from them the fit extrapolates a surface that nothing decodes to. A candidate within
+  // a cell of that surface is carried by the patches after all.
+  if (!uncovered.empty() && resampled.size() >= 8) {
+    const MlsSurface surface(resampled, MetricsOptions().mls);
+    const KdTree3 &tree = surface.tree();
+    ParallelFor(uncovered.size(), threads, [&](size_t k) {
+      const Vec3 &q = input[uncovered[k].index];
+      const MlsProjection proj = surface.Project(q);
+      if (!proj.ok) return;
+      const Neighbour nb = tree.Nearest(proj.point);
+      const double h = patches.patches[patch_of_point[nb.index]].frame.cell_size;
+      if (nb.sq_dist > 4.0 * h * h) return;
+      uncovered[k].sq_dist = std::min(uncovered[k].sq_dist, (proj.point - q).squaredNorm());
+    });
+    uncovered.erase(std::remove_if(uncovered.begin(), uncovered.end(),
+                                   [&](const Uncovered &u) {
+                                     return u.sq_dist <= cell[u.index] * cell[u.index];
+                                   }),
+                    uncovered.end());
+  }
+  choice.uncovered = uncovered.size();
+  BoundingBox box;
+  for (const Uncovered &u : uncovered) {
+    if (&u == &uncovered.front()) box.min = box.max = input[u.index];
+    box.min = box.min.cwiseMin(input[u.index]);
+    box.max = box.max.cwiseMax(input[u.index]);
+  }
+  PointList chosen;
+  int step_exponent = 0;
+  if (!uncovered.empty()) {
+    // The cell side: by the price of a bit (point_layer.h), or the finest bit plane's for a
+    // lossless cut; never finer than that plane (the heights stop there too), nor so fine
+    // that the points lie more than 2^31 cells from the stream's corner, nor coarser than
+    // that distance.
+    const double extent = std::max((box.max - box.min).maxCoeff(), 1e-30);
+    double reach = 1e-30;
+    for (int a = 0; a < 3; ++a)
+      reach = std::max({reach, std::abs(box.max[a] - static_cast<double>(stream.box_min[a])),
+                        std::abs(box.min[a] - static_cast<double>(stream.box_min[a]))});
+    step_exponent = std::max<int>(LayerStepExponent(lambda, stream), stream.height_min_exponent);
+    const int reach_exponent = static_cast<int>(std::ceil(std::log2(reach)));
+    step_exponent = std::max(reach_exponent - kMaxLayerAxisBits + 2,
+                             std::min(reach_exponent + 1, step_exponent));
+    step_exponent = std::max(-128, std::min(127, step_exponent));
+    const double step = std::ldexp(1.0, step_exponent);
+    const double quantization_sq = 0.25 * step * step;
+    // Bits per point of a kd-tree over N points in C cells: about log2(C / N) + 2 per point
+    // for spread points; measured and refined once.
+    const double cells = std::pow(extent / step, 3.0);
+    double bits_per_point =
+        std::max(4.0, std::log2(std::max(2.0, cells / static_cast<double>(uncovered.size()))) + 2.0);
+    // Most gain first, so that a cap keeps the points that matter most.
+    std::stable_sort(uncovered.begin(), uncovered.end(),
+                     [](const Uncovered &a, const Uncovered &b) { return a.sq_dist > b.sq_dist; });
+    size_t keep = uncovered.size();
+    for (int round = 0; round < 6; ++round) {
+      chosen.clear();
+      for (size_t k = 0; k < keep; ++k) {
+        const Uncovered &u = uncovered[k];
+        if (lambda <= 0 || lambda * (u.sq_dist - quantization_sq) > bits_per_point)
+          chosen.push_back(input[u.index]);
+      }
+      if (chosen.empty()) break;
+      HF_ASSIGN_OR_RETURN(choice.section, EncodePointLayer(stream, chosen, step_exponent));
+      if (choice.section.size() > max_bytes) {
+        // Fewer points, in proportion (a little under, as sparser points cost more each).
+        keep = static_cast<size_t>(0.9 * static_cast<double>(chosen.size()) *
+                                   static_cast<double>(max_bytes) /
+                                   static_cast<double>(choice.section.size()));
+        if (keep == 0) {
+          chosen.clear();
+          break;
+        }
+        continue;
+      }
+      if (lambda <= 0 || round >= 1) break;
+      bits_per_point = 8.0 * static_cast<double>(choice.section.size()) /
+                       static_cast<double>(chosen.size());
+    }
+    if (choice.section.size() > max_bytes) chosen.clear();
+  }
+  if (chosen.empty()) {
+    HF_ASSIGN_OR_RETURN(choice.section, EncodePointLayer(stream, chosen, 0));
+  }
+  choice.chosen = chosen.size();
+  choice.step_exponent = step_exponent;
+  size_t consumed = 0;
+  HF_ASSIGN_OR_RETURN(choice.decoded,
+                      DecodePointLayer(stream, choice.section.data(), choice.section.size(),
+                                       &consumed));
+  if (consumed != choice.section.size()) return InternalError("point layer: length mismatch");
+  choice.bits_per_point = choice.decoded.empty()
+                              ? 0.0
+                              : 8.0 * static_cast<double>(choice.section.size()) /
+                                    static_cast<double>(choice.decoded.size());
+  return choice;
+}
+
+}  // namespace hf

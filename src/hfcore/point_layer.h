@@ -1,0 +1,55 @@
+// Which input points go into the point layer (coding/point_layer_encoder.h), and at what
+// quantization: rate-distortion against the patches' cut.
+//
+// An input point farther than a cell from every resampled point and from their MLS surface
+// is not carried by the patches (isolated returns, vegetation, wires, outliers, parts too thin
+// or small for a patch). Left
+// out, it costs its squared distance d^2 to the decoded surface (the MLS surface of the
+// patches' points, which spans gaps between cells and small holes); in the layer, its cell's
+// quantization error s^2/4 and the bits R the layer spends per point. At the wavelet cut a
+// unit of squared error costs lambda bits (rate_allocation.h), so the point goes in where
+// lambda * (d^2 - s^2/4) > R. The cell side s is where halving it no longer pays: it costs 3
+// bits per point and removes 3 s^2 / 16, so s would be halved while s > 4 / sqrt(lambda); but
+// the MLS surfaces the metrics compare average a cell's error over its neighbours, and an
+// octave coarser measured better (autzen_lidar at 4 bpp: E_rms 1.89 -> 1.71; even at 3 and
+// 8 bpp), so s is the largest power of two <= 8 / sqrt(lambda). With lambda = 0 (every pass
+// coded) every uncovered point goes in at the finest bit plane's step.
+#ifndef HFCORE_POINT_LAYER_H_
+#define HFCORE_POINT_LAYER_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "hfcore/coding/syntax.h"
+#include "hfcore/patch.h"
+#include "hfcore/status.h"
+#include "hfcore/types.h"
+
+namespace hf {
+
+// The layer's cell side 2^e for the cut's lambda (above); the finest bit plane's at lambda 0.
+int LayerStepExponent(double lambda, const StreamHeader &stream);
+// Bits per layer point before any is measured (airborne LiDAR at 1-8 bpp: 12-20).
+constexpr double kLayerBitsPerPointGuess = 18.0;
+
+struct PointLayerChoice {
+  std::vector<uint8_t> section;  // the encoded layer (one byte if empty)
+  PointList decoded;             // the layer's points as the decoder returns them
+  size_t uncovered = 0;          // input points farther than a cell from the patches' surface
+  size_t chosen = 0;             // of those, coded in the layer (before merging per cell)
+  int step_exponent = 0;
+  double bits_per_point = 0;     // of the layer, per decoded point
+};
+
+// `resampled` are the patches' points in ReconstructPoints order, `patch_of_point` their
+// patches. `lambda` is the cut's bits per unit of squared error (0: lossless). The layer
+// takes at most `max_bytes` (the points of most gain first): lambda is the price of the last
+// wavelet bit, and a layer that takes much of the wavelet budget would raise it.
+StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const PointList &input,
+                                            const PatchSet &patches, const PointList &resampled,
+                                            const std::vector<uint32_t> &patch_of_point,
+                                            double lambda, size_t max_bytes, int threads);
+
+}  // namespace hf
+
+#endif  // HFCORE_POINT_LAYER_H_

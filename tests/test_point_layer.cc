@@ -1,0 +1,177 @@
+// The point layer's coder (hfcore/coding/point_layer_*): round trips on the cell grid, the
+// empty layer, streams without a layer, and every header limit.
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "hfcore/coding/bit_io.h"
+#include "hfcore/coding/point_layer_decoder.h"
+#include "hfcore/coding/point_layer_encoder.h"
+#include "hfcore/coding/syntax.h"
+#include "hfcore/geometry/neighbours.h"
+
+namespace {
+
+hf::StreamHeader Stream() {
+  hf::StreamHeader s;
+  s.box_min = {-3.0f, 1.5f, 10.0f};
+  return s;
+}
+
+// Clusters (a wire along x, a crown of a tree) and isolated points, some sharing cells.
+hf::PointList SomeLayer(size_t isolated, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  hf::PointList p;
+  for (int i = 0; i < 400; ++i) p.emplace_back(-2.0 + 0.01 * i, 2.0, 11.0 + 0.001 * u(rng));
+  for (int i = 0; i < 600; ++i)
+    p.emplace_back(1.0 + 0.3 * u(rng), 3.0 + 0.3 * u(rng), 12.0 + 0.4 * u(rng));
+  for (size_t i = 0; i < isolated; ++i)
+    p.emplace_back(-3.0 + 8.0 * u(rng), 1.5 + 6.0 * u(rng), 10.0 + 5.0 * u(rng));
+  return p;
+}
+
+hf::PointList DecodeAll(const hf::StreamHeader &s, const std::vector<uint8_t> &bytes) {
+  size_t consumed = 0;
+  auto decoded = hf::DecodePointLayer(s, bytes.data(), bytes.size(), &consumed);
+  EXPECT_TRUE(decoded.ok()) << decoded.status().message();
+  EXPECT_EQ(consumed, bytes.size());
+  return decoded.ok() ? decoded.value() : hf::PointList();
+}
+
+TEST(PointLayer, EveryCellComesBackAtItsCentre) {
+  const hf::StreamHeader s = Stream();
+  const hf::PointList points = SomeLayer(300, 1);
+  for (int exponent : {-12, -7, -3, 0}) {
+    auto bytes = hf::EncodePointLayer(s, points, exponent);
+    ASSERT_TRUE(bytes.ok()) << bytes.status().message();
+    const hf::PointList decoded = DecodeAll(s, bytes.value());
+    const double step = std::ldexp(1.0, exponent);
+    // One point per occupied cell, at its centre.
+    std::set<std::array<int64_t, 3>> cells;
+    for (const hf::Vec3 &p : points) {
+      std::array<int64_t, 3> c;
+      for (int a = 0; a < 3; ++a) c[a] = static_cast<int64_t>(std::floor((p[a] - s.box_min[a]) / step));
+      cells.insert(c);
+    }
+    ASSERT_EQ(decoded.size(), cells.size()) << "step 2^" << exponent;
+    std::set<std::array<int64_t, 3>> decoded_cells;
+    for (const hf::Vec3 &p : decoded) {
+      std::array<int64_t, 3> c;
+      for (int a = 0; a < 3; ++a) {
+        const double x = (p[a] - s.box_min[a]) / step;
+        c[a] = static_cast<int64_t>(std::floor(x));
+        EXPECT_NEAR(x - c[a], 0.5, 1e-6);
+      }
+      decoded_cells.insert(c);
+    }
+    EXPECT_EQ(decoded_cells, cells) << "step 2^" << exponent;
+  }
+}
+
+TEST(PointLayer, ClustersCostLessThanSpreadPoints) {
+  const hf::StreamHeader s = Stream();
+  const hf::PointList clustered = SomeLayer(0, 2);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  hf::PointList spread;
+  for (size_t i = 0; i < clustered.size(); ++i)
+    spread.emplace_back(-3.0 + 8.0 * u(rng), 1.5 + 6.0 * u(rng), 10.0 + 5.0 * u(rng));
+  auto a = hf::EncodePointLayer(s, clustered, -10);
+  auto b = hf::EncodePointLayer(s, spread, -10);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const double bits_clustered = 8.0 * a.value().size() / DecodeAll(s, a.value()).size();
+  const double bits_spread = 8.0 * b.value().size() / DecodeAll(s, b.value()).size();
+  // Spread over about 2^39 cells, 1000 points need about 31 bits each (log2 of the cells per
+  // point and a little); the wire and the crown far fewer.
+  EXPECT_LT(bits_spread, 36.0);
+  EXPECT_GT(bits_spread, 28.0);
+  EXPECT_LT(bits_clustered, 0.6 * bits_spread);
+}
+
+TEST(PointLayer, EmptyLayerIsOneByteAndOldStreamsHaveNone) {
+  hf::StreamHeader s = Stream();
+  auto bytes = hf::EncodePointLayer(s, {}, 0);
+  ASSERT_TRUE(bytes.ok());
+  EXPECT_EQ(bytes.value().size(), 1u);
+  EXPECT_TRUE(DecodeAll(s, bytes.value()).empty());
+  s.version = 3;
+  size_t consumed = 7;
+  const uint8_t garbage[4] = {0xff, 0xff, 0xff, 0xff};
+  auto none = hf::DecodePointLayer(s, garbage, sizeof(garbage), &consumed);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none.value().empty());
+  EXPECT_EQ(consumed, 0u);
+}
+
+TEST(PointLayer, TooFineAStepIsRefused) {
+  const hf::StreamHeader s = Stream();
+  auto bytes = hf::EncodePointLayer(s, SomeLayer(10, 4), -40);
+  ASSERT_FALSE(bytes.ok());
+  EXPECT_NE(bytes.status().message().find("too fine"), std::string::npos);
+}
+
+std::vector<uint8_t> Header(const hf::PointLayerHeader &h) {
+  hf::BitWriter w;
+  hf::WritePointLayerHeader(h, &w);
+  return w.bytes();
+}
+
+void ExpectCorrupt(const std::vector<uint8_t> &bytes, const std::string &fragment) {
+  size_t consumed = 0;
+  auto decoded = hf::DecodePointLayer(Stream(), bytes.data(), bytes.size(), &consumed);
+  ASSERT_FALSE(decoded.ok()) << "expected: " << fragment;
+  EXPECT_EQ(decoded.status().code(), hf::Status::kCorruptData);
+  EXPECT_NE(decoded.status().message().find(fragment), std::string::npos)
+      << decoded.status().message();
+}
+
+TEST(PointLayer, HeaderLimitsAreErrors) {
+  hf::PointLayerHeader h;
+  h.count = 100;
+  h.bits = {2, 2, 1};  // 32 cells
+  h.stream_bytes = 10;
+  std::vector<uint8_t> bytes = Header(h);
+  bytes.resize(bytes.size() + 10, 0);
+  ExpectCorrupt(bytes, "on a grid of 32 cells");
+
+  h.bits = {20, 20, 20};
+  h.stream_bytes = 1;
+  bytes = Header(h);
+  bytes.resize(bytes.size() + 1, 0);
+  ExpectCorrupt(bytes, "at most 64 per byte");
+
+  h.stream_bytes = 1000;
+  bytes = Header(h);
+  bytes.resize(bytes.size() + 10, 0);
+  ExpectCorrupt(bytes, "truncated stream");
+
+  h.count = hf::kMaxLayerPoints + 1;
+  ExpectCorrupt(Header(h), "points (at most");
+
+  ExpectCorrupt({0x00}, "truncated");  // the count's code is cut
+}
+
+TEST(PointLayer, DamagedStreamsDecodeOrFailNeverCrash) {
+  const hf::StreamHeader s = Stream();
+  auto encoded = hf::EncodePointLayer(s, SomeLayer(200, 5), -8);
+  ASSERT_TRUE(encoded.ok());
+  std::mt19937 rng(6);
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<uint8_t> bytes = encoded.value();
+    const int flips = 1 + trial % 8;
+    for (int f = 0; f < flips; ++f) bytes[rng() % bytes.size()] ^= uint8_t(1u << (rng() % 8));
+    if (trial % 3 == 0) bytes.resize(rng() % bytes.size());
+    size_t consumed = 0;
+    auto decoded = hf::DecodePointLayer(s, bytes.data(), bytes.size(), &consumed);
+    if (decoded.ok()) {
+      EXPECT_LE(consumed, bytes.size());
+      EXPECT_LE(decoded.value().size(), hf::kMaxLayerPointsPerByte * bytes.size());
+    }
+  }
+}
+
+}  // namespace
