@@ -634,14 +634,14 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     decoded_points = std::move(decoded_or).value();
     return draco::OkStatus();
   };
-  auto choose_layer = [&]() -> draco::StatusOr<hf::PointLayerChoice> {
+  auto choose_layer = [&](int step_offset) -> draco::StatusOr<hf::PointLayerChoice> {
     // At most half of what the wavelets had: beyond, the price of their bits would rise.
     const size_t max_bytes = lossless || quality_target
                                  ? SIZE_MAX
                                  : static_cast<size_t>(0.5 * position_budget);
     auto layer_or = hf::ChoosePointLayer(prepared->stream, points, prepared->patches, resampled,
                                          patch_of_point, lossless ? 0.0 : section.lambda,
-                                         max_bytes, options.threads);
+                                         max_bytes, options.threads, step_offset);
     if (!layer_or.ok()) return ToDracoStatus(layer_or.status());
     return std::move(layer_or).value();
   };
@@ -679,10 +679,10 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   };
   // The cut with a layer chosen at its price; without the layer if that misses a target the
   // cut alone met (the layer cost the wavelets more than the price said).
-  auto cut_with_layer = [&]() -> draco::Status {
+  auto cut_with_layer = [&](int step_offset) -> draco::Status {
     const bool met_alone = section.target_met;
     if (!lossless && !(section.lambda > 0)) return draco::OkStatus();
-    DRACO_ASSIGN_OR_RETURN(hf::PointLayerChoice candidate, choose_layer());
+    DRACO_ASSIGN_OR_RETURN(hf::PointLayerChoice candidate, choose_layer(step_offset));
     if (candidate.decoded.empty()) {
       layer.uncovered = candidate.uncovered;
       return draco::OkStatus();
@@ -704,7 +704,25 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   DRACO_RETURN_IF_ERROR(cut());
   const double lambda = section.lambda;
   const std::vector<hf::WaveletStreamHeader> first_streams = section.streams;
-  DRACO_RETURN_IF_ERROR(cut_with_layer());
+  DRACO_RETURN_IF_ERROR(cut_with_layer(0));
+  // Choices the price of a bit only estimates are measured (the grid search's meter, or
+  // one of our own): against a mesh the points figure (e_mesh_sym); else E_rms, surface
+  // against surface: without faces the points figure measures decoded points against the
+  // input's MLS surface, which input points off any surface (the layer's) miss by their own
+  // noise.
+  std::unique_ptr<QualityMeter> own_meter;
+  auto measure = [&]() {
+    if (meter == nullptr) {
+      own_meter = std::make_unique<QualityMeter>(points, in.mesh.get(), options.threads);
+      meter = own_meter.get();
+    }
+    hf::PointList all = decoded_points;
+    all.insert(all.end(), layer.decoded.begin(), layer.decoded.end());
+    const QualityFigures f = meter->Measure(all);
+    return points_metric && in.mesh != nullptr ? f.points : f.mls;
+  };
+  const char *measure_name = points_metric && in.mesh != nullptr ? "points" : "E_rms";
+  double error = -1;  // of the current outcome, once measured
   if (!lossless && !quality_target && lambda > 0) {
     // Patches of a few points that cost more, frame, mask and heights, than their points
     // would in the layer (at its measured bits per point, or a guess) can go. Up to 256
@@ -736,23 +754,8 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       dropped += drop[i];
     }
     if (dropped > 0 && dropped < drop.size()) {
-      std::unique_ptr<QualityMeter> own_meter;
-      if (meter == nullptr) {
-        own_meter = std::make_unique<QualityMeter>(points, in.mesh.get(), options.threads);
-        meter = own_meter.get();
-      }
-      // Against a mesh the points figure (e_mesh_sym); else E_rms, surface against surface:
-      // without faces the points figure measures decoded points against the input's MLS
-      // surface, which input points off any surface (the layer's) miss by their own noise.
-      const bool use_points = points_metric && in.mesh != nullptr;
-      auto error_of = [&](const hf::PointList &patch_points, const hf::PointList &layer_points) {
-        hf::PointList all = patch_points;
-        all.insert(all.end(), layer_points.begin(), layer_points.end());
-        const QualityFigures f = meter->Measure(all);
-        return use_points ? f.points : f.mls;
-      };
       const bool all_met = section.target_met;
-      const double all_error = error_of(decoded_points, layer.decoded);
+      const double all_error = measure();
       Outcome with_all = keep();
       auto reduced_or = hf::DropPatches(full, drop);
       if (!reduced_or.ok()) return ToDracoStatus(reduced_or.status());
@@ -760,8 +763,8 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       DRACO_RETURN_IF_ERROR(use_patches(&reduced));
       layer = no_layer;
       DRACO_RETURN_IF_ERROR(cut());
-      DRACO_RETURN_IF_ERROR(cut_with_layer());
-      const double reduced_error = error_of(decoded_points, layer.decoded);
+      DRACO_RETURN_IF_ERROR(cut_with_layer(0));
+      const double reduced_error = measure();
       const bool better = (section.target_met && !all_met) ||
                           (section.target_met == all_met && reduced_error < all_error);
       if (options.log) {
@@ -769,12 +772,37 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
         std::snprintf(line, sizeof(line),
                       "  point layer: %zu small patches dropped -> %s %.3f units (all patches "
                       "%.3f): %s",
-                      dropped, use_points ? "points" : "E_rms", reduced_error / (1e-4 * diagonal),
+                      dropped, measure_name, reduced_error / (1e-4 * diagonal),
                       all_error / (1e-4 * diagonal), better ? "dropped" : "kept");
         options.log(line);
       }
       if (!better) DRACO_RETURN_IF_ERROR(restore(&with_all));
+      error = better ? reduced_error : all_error;
     }
+  }
+  if (!lossless && !quality_target && !layer.decoded.empty()) {
+    // The layer's cells an octave finer: the MLS kernel's averaging, which the cell side
+    // counts on, weighs less where the layer's points are dense (autzen_lidar at 8 bpp).
+    if (error < 0) error = measure();
+    const bool met = section.target_met;
+    Outcome coarse = keep();
+    DRACO_RETURN_IF_ERROR(use_patches(coarse.prepared));
+    layer = no_layer;
+    DRACO_RETURN_IF_ERROR(cut());
+    DRACO_RETURN_IF_ERROR(cut_with_layer(-1));
+    const double fine_error = measure();
+    const bool better = (section.target_met && !met) ||
+                        (section.target_met == met && fine_error < error);
+    if (options.log) {
+      char line[200];
+      std::snprintf(line, sizeof(line),
+                    "  point layer: cells %.3g -> %s %.3f units, %.3g -> %.3f: %s",
+                    std::ldexp(1.0, coarse.layer.step_exponent), measure_name,
+                    error / (1e-4 * diagonal), layer.decoded.empty() ? 0.0 : std::ldexp(1.0, layer.step_exponent),
+                    fine_error / (1e-4 * diagonal), better ? "finer" : "kept");
+      options.log(line);
+    }
+    if (!better) DRACO_RETURN_IF_ERROR(restore(&coarse));
   }
   decoded_points.insert(decoded_points.end(), layer.decoded.begin(), layer.decoded.end());
   draco::PointCloud &decoded = *decoded_cloud;

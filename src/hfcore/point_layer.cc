@@ -29,7 +29,8 @@ int LayerStepExponent(double lambda, const StreamHeader &stream) {
 StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const PointList &input,
                                             const PatchSet &patches, const PointList &resampled,
                                             const std::vector<uint32_t> &patch_of_point,
-                                            double lambda, size_t max_bytes, int threads) {
+                                            double lambda, size_t max_bytes, int threads,
+                                            int step_offset) {
   PointLayerChoice choice;
   // Candidates: farther than a cell from the nearest patch point.
   std::vector<double> sq_dist(input.size(), 0.0), cell(input.size(), 0.0);
@@ -90,7 +91,8 @@ StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const Po
     for (int a = 0; a < 3; ++a)
       reach = std::max({reach, std::abs(box.max[a] - static_cast<double>(stream.box_min[a])),
                         std::abs(box.min[a] - static_cast<double>(stream.box_min[a]))});
-    step_exponent = std::max<int>(LayerStepExponent(lambda, stream), stream.height_min_exponent);
+    step_exponent = std::max<int>(LayerStepExponent(lambda, stream) + step_offset,
+                                  stream.height_min_exponent);
     const int reach_exponent = static_cast<int>(std::ceil(std::log2(reach)));
     step_exponent = std::max(reach_exponent - kMaxLayerAxisBits + 2,
                              std::min(reach_exponent + 1, step_exponent));

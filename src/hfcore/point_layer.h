@@ -45,10 +45,12 @@ struct PointLayerChoice {
 // patches. `lambda` is the cut's bits per unit of squared error (0: lossless). The layer
 // takes at most `max_bytes` (the points of most gain first): lambda is the price of the last
 // wavelet bit, and a layer that takes much of the wavelet budget would raise it.
+// `step_offset` octaves are added to the cell side the price gives (-1: twice as fine).
 StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const PointList &input,
                                             const PatchSet &patches, const PointList &resampled,
                                             const std::vector<uint32_t> &patch_of_point,
-                                            double lambda, size_t max_bytes, int threads);
+                                            double lambda, size_t max_bytes, int threads,
+                                            int step_offset = 0);
 
 }  // namespace hf
 
