@@ -1,5 +1,6 @@
 // The point layer's coder (hfcore/coding/point_layer_*): round trips on the cell grid, the
-// empty layer, streams without a layer, and every header limit.
+// empty layer, streams without a layer, and every header limit; and DropPatches, which
+// leaves patches to the layer.
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -11,7 +12,10 @@
 #include "hfcore/coding/point_layer_decoder.h"
 #include "hfcore/coding/point_layer_encoder.h"
 #include "hfcore/coding/syntax.h"
+#include "hfcore/decoder.h"
+#include "hfcore/encoder.h"
 #include "hfcore/geometry/neighbours.h"
+#include "util/surfaces.h"
 
 namespace {
 
@@ -172,6 +176,49 @@ TEST(PointLayer, DamagedStreamsDecodeOrFailNeverCrash) {
       EXPECT_LE(decoded.value().size(), hf::kMaxLayerPointsPerByte * bytes.size());
     }
   }
+}
+
+}  // namespace
+
+// DropPatches (hfcore/encoder.h): the geometry section is rewritten without the flagged
+// patches and still decodes, with their cells gone and the other patches' heights intact.
+namespace {
+
+TEST(PointLayerPatches, DroppedPatchesLeaveAValidSection) {
+  const hftest::SampledSurface torus = hftest::SampleTorus(1.0, 0.35, 0.05);
+  hf::CodecOptions options;
+  auto prepared = hf::PrepareHeightField(torus.points, &torus.normals, options);
+  ASSERT_TRUE(prepared.ok()) << prepared.status().message();
+  const hf::PreparedHeightField &full = prepared.value();
+  const size_t n = full.patches.patches.size();
+  ASSERT_GE(n, 3u);
+  std::vector<uint8_t> drop(n, 0);
+  drop[1] = 1;
+  for (size_t i = 0; i < n; ++i) EXPECT_GT(hf::PatchSideBits(full, i), 50.0) << i;
+  auto reduced = hf::DropPatches(full, drop);
+  ASSERT_TRUE(reduced.ok()) << reduced.status().message();
+  EXPECT_EQ(reduced.value().patches.patches.size(), n - 1);
+  EXPECT_EQ(reduced.value().resampled_points,
+            full.resampled_points - full.patches.patches[1].MaskedCount());
+  EXPECT_LT(reduced.value().geometry_section.size(), full.geometry_section.size());
+  size_t consumed = 0;
+  auto geometry = hf::ParseGeometrySection(reduced.value().geometry_section.data(),
+                                           reduced.value().geometry_section.size(), &consumed);
+  ASSERT_TRUE(geometry.ok()) << geometry.status().message();
+  EXPECT_EQ(consumed, reduced.value().geometry_section.size());
+  hf::RateTarget lossless;
+  auto section = hf::AllocatePositions(reduced.value(), lossless);
+  ASSERT_TRUE(section.ok());
+  auto points = hf::DecodePositionSection(&geometry.value(), section.value().bytes.data(),
+                                          section.value().bytes.size(), &consumed);
+  ASSERT_TRUE(points.ok()) << points.status().message();
+  // Lossless: every point of the kept patches, at its resampled position.
+  const hf::PointList expected = hf::ReconstructPoints(reduced.value().patches);
+  ASSERT_EQ(points.value().size(), expected.size());
+  double worst = 0;
+  for (size_t i = 0; i < expected.size(); ++i)
+    worst = std::max(worst, (points.value()[i] - expected[i]).norm());
+  EXPECT_LT(worst, 1e-5);
 }
 
 }  // namespace
