@@ -181,7 +181,9 @@ Module['encode'] = function (points, options) {
     out.report = {
       inputPoints: f(0), outputPoints: f(1), patches: f(2), fileBytes: f(3),
       bits: { container: f(4), streamHeader: f(5), patchHeaders: f(6), masks: f(7),
-              waveletHeaders: f(8), wavelet: f(9) },
+              pointLayer: f(20), waveletHeaders: f(8), wavelet: f(9) },
+      pointLayer: { points: f(21), uncoveredInputPoints: f(22), leftOut: f(23),
+                    droppedPatches: f(24) },
       bitsPerPoint: f(0) > 0 ? 8 * size / f(0) : 0,
       targetBitsPerPoint: f(10), targetMet: f(11) !== 0,
       measuredErmsUnits: f(12), measuredPointsUnits: f(13), pointsAgainstMesh: f(14) !== 0,

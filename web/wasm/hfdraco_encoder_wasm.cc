@@ -190,7 +190,8 @@ EMSCRIPTEN_KEEPALIVE uint32_t hfe_stream_size(const EncodeJob *job) {
 // 4 container bits, 5 stream header bits, 6 patch header bits, 7 mask bits, 8 wavelet header
 // bits, 9 wavelet bits, 10 target bpp, 11 target met, 12 measured E_rms units, 13 measured
 // points units, 14 points against mesh, 15 psnr metric units, 16 estimated height rms units,
-// 17 bbox diagonal, 18 sampling scale used, 19 rate saturated.
+// 17 bbox diagonal, 18 sampling scale used, 19 rate saturated, 20 point layer bits, 21 point
+// layer points, 22 uncovered input points, 23 of those left out, 24 patches left to the layer.
 EMSCRIPTEN_KEEPALIVE double hfe_report(const EncodeJob *job, int field) {
   const hfdraco::HeightFieldEncodeReport &r = job->report;
   switch (field) {
@@ -214,6 +215,11 @@ EMSCRIPTEN_KEEPALIVE double hfe_report(const EncodeJob *job, int field) {
     case 17: return r.bbox_diagonal;
     case 18: return r.sampling_scale;
     case 19: return r.rate_saturated ? 1 : 0;
+    case 20: return static_cast<double>(r.layer_bits);
+    case 21: return static_cast<double>(r.layer_points);
+    case 22: return static_cast<double>(r.uncovered_points);
+    case 23: return static_cast<double>(r.left_out_points);
+    case 24: return static_cast<double>(r.dropped_patches);
   }
   return 0;
 }
