@@ -125,7 +125,9 @@ int SplitFile(const fs::path &out, const fs::path &path) {
   if (e_min < -100 || e_min > 100) return 0;
   std::vector<size_t> chosen;
   for (size_t i = 0; i < n && chosen.size() < 4; ++i) {
-    if (g.headers[i].width <= 256 && g.headers[i].height <= 256 && plans[i].passes > 0)
+    // The tarp target takes one level count for all its patches: the stream's.
+    if (g.headers[i].width <= 256 && g.headers[i].height <= 256 && plans[i].passes > 0 &&
+        hf::PatchWaveletLevels(g.stream, g.headers[i]) == g.stream.wavelet_levels)
       chosen.push_back(i);
   }
   if (chosen.empty()) return 0;

@@ -25,7 +25,9 @@ build_type=(-DCMAKE_BUILD_TYPE=RelWithDebInfo
             "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -gline-tables-only -DNDEBUG")
 
 # 1. The test suite under ASan + UBSan. Reports go to files as well, so that none can hide
-# behind an exit code.
+# behind an exit code. The tests on the real models (../shared/models) are skipped here: they
+# run the code paths of the generated-surface tests on larger inputs, cost ~20x their plain
+# time under the sanitizers (Eigen's small products are not inlined) and ran in scripts/test.sh.
 start=$SECONDS
 cmake -S "$root" -B "$sanitize" "${build_type[@]}" -DHFDRACO_SANITIZE=ON >/dev/null
 cmake --build "$sanitize" -j"$jobs"
@@ -34,7 +36,7 @@ rm -rf "$reports" && mkdir -p "$reports"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:log_path=$reports/asan"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$reports/ubsan"
 status=0
-ctest --test-dir "$sanitize" --output-on-failure -j"$jobs" || status=1
+HFDRACO_MODELS_DIR="" ctest --test-dir "$sanitize" --output-on-failure -j"$jobs" || status=1
 if compgen -G "$reports/*" >/dev/null; then
   echo "hardening: sanitizer reports:"
   for f in "$reports"/*; do echo "---- $f"; head -60 "$f"; done

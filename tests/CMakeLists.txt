@@ -32,6 +32,7 @@ hfdraco_add_test(test_wavelet test_wavelet.cc)
 hfdraco_add_test(test_tarp test_tarp.cc)
 hfdraco_add_test(test_rate_allocation test_rate_allocation.cc)
 hfdraco_add_test(test_point_layer test_point_layer.cc)
+hfdraco_add_test(test_wavelet_levels test_wavelet_levels.cc)
 
 # Tool parity with draco_encoder/draco_decoder and bad input to the tools (they run the tools).
 hfdraco_add_test(test_stock_parity test_stock_parity.cc util/draco_fixtures.cc LIBS hfdraco)

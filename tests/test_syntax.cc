@@ -204,8 +204,69 @@ TEST(Syntax, CoarseCellSizesRoundTripAndVersion2StillParses) {
   }
 }
 
+// Version 5: per-patch wavelet levels behind a stream flag; before 5 the flag bit is reserved.
+TEST(Syntax, PerPatchWaveletLevelsRoundTripAndAreCheckedAgainstTheStream) {
+  hf::StreamHeader s = SampleStreamHeader();
+  s.wavelet_levels = 4;
+  s.per_patch_levels = true;
+  s.num_patches = 4;
+  std::vector<hf::PatchHeader> patches(4);
+  for (int i = 0; i < 4; ++i) {
+    patches[i].width = 9;
+    patches[i].height = 6;
+    patches[i].wavelet_levels = static_cast<uint8_t>(4 - i);  // 4, 3, 2, 1
+  }
+  hf::BitWriter w;
+  hf::WriteStreamHeader(s, &w);
+  for (const hf::PatchHeader &p : patches) hf::WritePatchHeader(s, p, &w);
+  hf::BitReader r(w.bytes().data(), w.bytes().size());
+  hf::StreamHeader s2;
+  ASSERT_TRUE(hf::ParseStreamHeader(&r, &s2).ok());
+  EXPECT_TRUE(s2.per_patch_levels);
+  for (const hf::PatchHeader &p : patches) {
+    hf::PatchHeader p2;
+    ASSERT_TRUE(hf::ParsePatchHeader(s2, &r, &p2).ok());
+    EXPECT_EQ(p2.wavelet_levels, p.wavelet_levels);
+    EXPECT_EQ(hf::PatchWaveletLevels(s2, p2), p.wavelet_levels);
+  }
+  // Without the flag every patch takes the stream's levels, and no bits are spent on them.
+  hf::StreamHeader plain = s;
+  plain.per_patch_levels = false;
+  hf::BitWriter with, without;
+  hf::WritePatchHeader(s, patches[0], &with);
+  hf::WritePatchHeader(plain, patches[0], &without);
+  EXPECT_EQ(with.bit_count(), without.bit_count() + 1);
+  hf::PatchHeader any;
+  any.wavelet_levels = 1;
+  EXPECT_EQ(hf::PatchWaveletLevels(plain, any), 4);
+  // More levels left out than the stream has: an error, not a wrapped count.
+  hf::StreamHeader two = s;
+  two.wavelet_levels = 2;
+  hf::BitWriter bad;
+  hf::WritePatchHeader(s, patches[3], &bad);  // codes "3 fewer"
+  hf::BitReader rb(bad.bytes().data(), bad.bytes().size());
+  hf::PatchHeader out;
+  const hf::Status st = hf::ParsePatchHeader(two, &rb, &out);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("wavelet levels"), std::string::npos) << st.message();
+  // Version 4 streams: the flag bit is reserved, set it is a corrupt header.
+  hf::StreamHeader v4 = s;
+  v4.version = 4;
+  v4.num_patches = 0;
+  hf::BitWriter w4;
+  hf::WriteStreamHeader(v4, &w4);  // writes the flag as zero before version 5
+  hf::BitReader r4(w4.bytes().data(), w4.bytes().size());
+  hf::StreamHeader p4;
+  ASSERT_TRUE(hf::ParseStreamHeader(&r4, &p4).ok());
+  EXPECT_FALSE(p4.per_patch_levels);
+  std::vector<uint8_t> flagged = w4.bytes();
+  flagged[1] |= 0x01;  // version (8 bits), wavelet mode (2), levels (4), flags (2)
+  hf::BitReader rf(flagged.data(), flagged.size());
+  EXPECT_FALSE(hf::ParseStreamHeader(&rf, &p4).ok());
+}
+
 TEST(Syntax, UnknownVersionsAndMantissaBitsAreRejected) {
-  for (int version : {1, 5}) {
+  for (int version : {1, 6}) {
     hf::StreamHeader s = SampleStreamHeader();
     s.version = static_cast<uint8_t>(version);
     hf::BitWriter w;

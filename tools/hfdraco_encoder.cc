@@ -308,8 +308,10 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
   DRACO_RETURN_IF_ERROR(hfdraco::EncodeHeightField(*geometry, ho, out, &r));
   if (!options.quiet) std::fprintf(stderr, "%s", r.geometry_report.c_str());
   char line[256];
-  std::snprintf(line, sizeof(line), "  Patches: %zu, decoded points: %zu, grid scale %.3g\n",
-                r.patches, r.output_points, r.sampling_scale);
+  std::snprintf(line, sizeof(line),
+                "  Patches: %zu (%zu with fewer wavelet levels), decoded points: %zu, grid "
+                "scale %.3g\n",
+                r.patches, r.fewer_level_patches, r.output_points, r.sampling_scale);
   *details += line;
   std::snprintf(line, sizeof(line),
                 "  Input points: %zu carried by patches, %zu uncovered: %zu to the point layer "

@@ -96,6 +96,7 @@ struct HeightFieldEncodeReport {
   // (layer_points after merging those in one cell), the rest are left out.
   size_t uncovered_points = 0;
   size_t dropped_patches = 0;  // patches of a few points left to the layer (cheaper there)
+  size_t fewer_level_patches = 0;  // patches whose wavelet has fewer levels (chosen by rate)
   size_t left_out_points = 0;  // uncovered, not in the layer
   size_t layer_points = 0;
   size_t layer_bits = 0;

@@ -54,7 +54,8 @@ StatusOr<GeometrySection> ParseGeometrySection(const uint8_t *data, size_t size,
     if (masked == 0) return CorruptData("geometry section: patch " + std::to_string(i) + " is empty");
     g.num_points += masked;
     HF_ASSIGN_OR_RETURN(g.layouts[i], MakeWaveletLayout(p.mask, p.frame.width, p.frame.height,
-                                                        g.stream.wavelet, g.stream.wavelet_levels));
+                                                        g.stream.wavelet,
+                                                        PatchWaveletLevels(g.stream, g.headers[i])));
   }
   if (!mask_decoder.InsideInterval()) return CorruptData("geometry section: corrupt masks");
   return g;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "hfcore/coding/arithmetic_encoder.h"
@@ -164,6 +165,25 @@ void PrecompensateSmoothing(const MlsOptions &mls_options, int threads, PatchSet
 
 namespace {
 
+// A patch's wavelet transform at `levels` and its full embedded stream.
+Status TransformAndEncode(const StreamHeader &stream, const Patch &p, int levels,
+                          WaveletLayout *layout, std::vector<double> *coefficients,
+                          TarpEncoding *encoding, double *wavelet_seconds, double *tarp_seconds) {
+  auto ts = std::chrono::steady_clock::now();
+  HF_ASSIGN_OR_RETURN(*layout, MakeWaveletLayout(p.mask, p.frame.width, p.frame.height,
+                                                 stream.wavelet, levels));
+  *coefficients = p.heights;
+  HF_RETURN_IF_ERROR(ForwardWavelet(*layout, coefficients));
+  *wavelet_seconds = Seconds(ts);
+  ts = std::chrono::steady_clock::now();
+  HF_ASSIGN_OR_RETURN(*encoding, EncodeTarp(*layout, *coefficients, stream.height_min_exponent));
+  *tarp_seconds = Seconds(ts);
+  if (encoding->num_passes > 0 && (encoding->max_exponent > 127 ||
+                                   encoding->max_exponent - stream.height_min_exponent >= kMaxBitplanes))
+    return InvalidArgument("heights too large for the bit-plane range");
+  return Status::Ok();
+}
+
 // Stream header, patch headers and masks of `out`'s patches into out->geometry_section.
 Status WriteGeometrySection(PreparedHeightField *prepared) {
   PreparedHeightField &out = *prepared;
@@ -240,6 +260,75 @@ StatusOr<PreparedHeightField> DropPatches(const PreparedHeightField &prepared,
   return out;
 }
 
+StatusOr<PreparedHeightField> ChooseWaveletLevels(const PreparedHeightField &prepared,
+                                                  double lambda, int threads, size_t *changed) {
+  *changed = 0;
+  PreparedHeightField out = prepared;
+  const size_t n = prepared.patches.patches.size();
+  if (prepared.stream.version < kFirstVersionWithPatchLevels || !(lambda > 0) || n == 0)
+    return out;
+  const int max_levels = prepared.stream.wavelet_levels;
+  // Cheapest point of an embedded stream at lambda.
+  auto cost = [lambda](const TarpEncoding &e) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const TarpTruncationPoint &t : e.points)
+      best = std::min(best, 8.0 * static_cast<double>(t.bytes) + lambda * t.distortion);
+    return best;
+  };
+  // ue(0) of the levels left out: 1 bit for none, 3 for one or two, 5 for three to six.
+  auto level_bits = [](int fewer) {
+    int bits = 1;
+    for (int v = fewer + 1; v > 1; v >>= 1) bits += 2;
+    return static_cast<double>(bits);
+  };
+  std::vector<int> chosen(n, max_levels);
+  std::vector<double> saving(n, 0.0);
+  std::vector<Status> statuses(n);
+  std::vector<WaveletLayout> layouts(n);
+  std::vector<std::vector<double>> coefficients(n);
+  std::vector<TarpEncoding> encodings(n);
+  ParallelFor(n, threads, [&](size_t i) {
+    const Patch &p = prepared.patches.patches[i];
+    const int effective = EffectiveWaveletLevels(p.frame.width, p.frame.height, max_levels);
+    const double base = cost(prepared.encodings[i]) + level_bits(0);
+    double best = base;
+    for (int levels = effective - 1; levels >= 1; --levels) {
+      WaveletLayout layout;
+      std::vector<double> c;
+      TarpEncoding e;
+      double unused_wavelet = 0, unused_tarp = 0;
+      statuses[i] = TransformAndEncode(prepared.stream, p, levels, &layout, &c, &e,
+                                       &unused_wavelet, &unused_tarp);
+      if (!statuses[i].ok()) return;
+      const double here = cost(e) + level_bits(max_levels - levels);
+      if (here < best) {
+        best = here;
+        chosen[i] = levels;
+        layouts[i] = std::move(layout);
+        coefficients[i] = std::move(c);
+        encodings[i] = std::move(e);
+      }
+    }
+    saving[i] = base - best;
+  });
+  for (const Status &st : statuses) HF_RETURN_IF_ERROR(st);
+  // Worth it only if the savings pay for the one bit per patch that names the levels.
+  double total_saving = 0;
+  for (size_t i = 0; i < n; ++i) total_saving += saving[i];
+  if (total_saving <= static_cast<double>(n)) return out;
+  out.stream.per_patch_levels = true;
+  for (size_t i = 0; i < n; ++i) {
+    out.headers[i].wavelet_levels = static_cast<uint8_t>(chosen[i]);
+    if (chosen[i] == max_levels) continue;
+    out.layouts[i] = std::move(layouts[i]);
+    out.coefficients[i] = std::move(coefficients[i]);
+    out.encodings[i] = std::move(encodings[i]);
+    ++*changed;
+  }
+  HF_RETURN_IF_ERROR(WriteGeometrySection(&out));
+  return out;
+}
+
 StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
                                                  const PointList *normals,
                                                  const CodecOptions &options) {
@@ -291,6 +380,7 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
         !SameFrame(candidate_frames[patch.cluster_index], patch.frame))
       return InternalError("resampled patch does not match its quantized frame");
     out.headers.push_back(candidate_headers[patch.cluster_index]);
+    out.headers.back().wavelet_levels = out.stream.wavelet_levels;
   }
   HF_RETURN_IF_ERROR(WriteGeometrySection(&out));
 
@@ -302,32 +392,10 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
   std::vector<Status> statuses(n);
   std::vector<double> wavelet_time(n, 0.0), tarp_time(n, 0.0);
   ParallelFor(n, options.geometry.threads, [&](size_t i) {
-    const Patch &p = out.patches.patches[i];
-    auto ts = std::chrono::steady_clock::now();
-    auto layout = MakeWaveletLayout(p.mask, p.frame.width, p.frame.height, out.stream.wavelet,
-                                    out.stream.wavelet_levels);
-    if (!layout.ok()) {
-      statuses[i] = layout.status();
-      return;
-    }
-    out.layouts[i] = std::move(layout).value();
-    std::vector<double> coefficients = p.heights;
-    statuses[i] = ForwardWavelet(out.layouts[i], &coefficients);
-    wavelet_time[i] = Seconds(ts);
-    if (!statuses[i].ok()) return;
-    ts = std::chrono::steady_clock::now();
-    auto encoding = EncodeTarp(out.layouts[i], coefficients, out.stream.height_min_exponent);
-    tarp_time[i] = Seconds(ts);
-    if (!encoding.ok()) {
-      statuses[i] = encoding.status();
-      return;
-    }
-    out.encodings[i] = std::move(encoding).value();
-    out.coefficients[i] = std::move(coefficients);
-    if (out.encodings[i].num_passes > 0 &&
-        (out.encodings[i].max_exponent > 127 ||
-         out.encodings[i].max_exponent - out.stream.height_min_exponent >= kMaxBitplanes))
-      statuses[i] = InvalidArgument("heights too large for the bit-plane range");
+    statuses[i] = TransformAndEncode(out.stream, out.patches.patches[i],
+                                     PatchWaveletLevels(out.stream, out.headers[i]),
+                                     &out.layouts[i], &out.coefficients[i], &out.encodings[i],
+                                     &wavelet_time[i], &tarp_time[i]);
   });
   for (const Status &st : statuses) HF_RETURN_IF_ERROR(st);
   for (size_t i = 0; i < n; ++i) {

@@ -68,6 +68,14 @@ double PatchSideBits(const PreparedHeightField &prepared, size_t patch);
 StatusOr<PreparedHeightField> DropPatches(const PreparedHeightField &prepared,
                                           const std::vector<uint8_t> &drop);
 
+// Per patch, the wavelet levels (1 to the stream's) whose embedded stream costs least at the
+// price of a bit `lambda` (bits per unit of distortion, PositionSection::lambda): the least
+// 8 * bytes + lambda * distortion over its truncation points, plus the header bits that name
+// the levels. Returns the field recoded with them (syntax version 5's per-patch levels) if
+// any patch changes, else a copy; `changed` receives how many patches did.
+StatusOr<PreparedHeightField> ChooseWaveletLevels(const PreparedHeightField &prepared,
+                                                  double lambda, int threads, size_t *changed);
+
 struct RateTarget {
   enum class Kind {
     kSectionBytes,      // the position section must fit in `value` bytes

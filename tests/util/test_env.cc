@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,7 +18,12 @@ std::string TestDataPath(const std::string &name) {
 }
 
 std::string ModelPath(const std::string &name) {
-  const std::string path = std::string(HFDRACO_MODELS_DIR) + "/" + name;
+  // HFDRACO_MODELS_DIR in the environment overrides the default; set empty, it skips the
+  // real-model tests (the sanitized run does, see scripts/hardening.sh).
+  const char *from_env = std::getenv("HFDRACO_MODELS_DIR");
+  const std::string dir = from_env ? from_env : HFDRACO_MODELS_DIR;
+  if (dir.empty()) return std::string();
+  const std::string path = dir + "/" + name;
   return FileExists(path) ? path : std::string();
 }
 

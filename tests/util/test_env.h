@@ -10,7 +10,8 @@ namespace hftest {
 std::string ToolPath(const std::string &tool);
 // <source>/testdata/<name>
 std::string TestDataPath(const std::string &name);
-// ../shared/models/<name>, or "" if that file does not exist (callers GTEST_SKIP()).
+// ../shared/models/<name> (or $HFDRACO_MODELS_DIR/<name>), or "" if that file does not exist
+// or HFDRACO_MODELS_DIR is set empty (callers GTEST_SKIP()).
 std::string ModelPath(const std::string &name);
 // A fresh empty directory for this test (removed and re-created on each call).
 std::string TempDir(const std::string &tag);

@@ -47,7 +47,8 @@ void WriteStreamHeader(const StreamHeader &h, BitWriter *w) {
   w->WriteBits(h.version, 8);
   w->WriteBits(static_cast<uint32_t>(h.wavelet), 2);
   w->WriteBits(h.wavelet_levels, 4);
-  w->WriteBits(0, 2);  // reserved
+  // Two flag bits, reserved (zero) before version 5; from 5 the first is per_patch_levels.
+  w->WriteBits(h.version >= kFirstVersionWithPatchLevels && h.per_patch_levels ? 1 : 0, 2);
   for (float f : h.box_min) w->WriteBits(FloatBits(f), 32);
   WriteSigned(w, h.origin_exponent, 8);
   w->WriteBits(h.origin_bits, 5);
@@ -71,7 +72,12 @@ Status ParseStreamHeader(BitReader *r, StreamHeader *h) {
   }
   const uint32_t wavelet = r->ReadBits(2);
   h->wavelet_levels = static_cast<uint8_t>(r->ReadBits(4));
-  const uint32_t reserved = r->ReadBits(2);
+  uint32_t reserved = r->ReadBits(2);
+  h->per_patch_levels = false;
+  if (h->version >= kFirstVersionWithPatchLevels) {
+    h->per_patch_levels = (reserved & 1) != 0;
+    reserved &= ~1u;
+  }
   for (float &f : h->box_min) f = BitsFloat(r->ReadBits(32));
   h->origin_exponent = static_cast<int8_t>(ReadSigned(r, 8));
   h->origin_bits = static_cast<uint8_t>(r->ReadBits(5));
@@ -163,6 +169,7 @@ void WritePatchHeader(const StreamHeader &s, const PatchHeader &h, BitWriter *w)
   }
   w->WriteExpGolomb(h.width - 1, 5);
   w->WriteExpGolomb(h.height - 1, 5);
+  if (s.per_patch_levels) w->WriteExpGolomb(s.wavelet_levels - h.wavelet_levels, 0);
 }
 
 Status ParsePatchHeader(const StreamHeader &s, BitReader *r, PatchHeader *h) {
@@ -180,7 +187,11 @@ Status ParsePatchHeader(const StreamHeader &s, BitReader *r, PatchHeader *h) {
   }
   const uint64_t w = r->ReadExpGolomb(5) + 1;
   const uint64_t hgt = r->ReadExpGolomb(5) + 1;
+  const uint64_t fewer_levels = s.per_patch_levels ? r->ReadExpGolomb(0) : 0;
   if (!r->ok()) return CorruptData("patch header is truncated");
+  if (fewer_levels > s.wavelet_levels)
+    return CorruptData("patch header: more wavelet levels than the stream allows");
+  h->wavelet_levels = static_cast<uint8_t>(s.wavelet_levels - fewer_levels);
   if (w > kMaxGridSide || hgt > kMaxGridSide) return CorruptData("patch header: grid too large");
   const int32_t qmax = static_cast<int32_t>(QuaternionScale(s));
   for (int32_t q : h->rotation)

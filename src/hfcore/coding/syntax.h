@@ -22,8 +22,11 @@ namespace hf {
 //    streams (12 mantissa bits, absolute 8-bit exponents) are still read.
 // 4: a point layer follows the geometry section (PointLayerHeader below): the points that no
 //    patch carries. Versions 2 and 3 have none.
-constexpr uint8_t kHeightFieldSyntaxVersion = 4;
+// 5: wavelet levels may be set per patch (StreamHeader::per_patch_levels, PatchHeader::
+//    wavelet_levels): the rate allocation gives small grids at low rates fewer levels.
+constexpr uint8_t kHeightFieldSyntaxVersion = 5;
 constexpr uint8_t kFirstVersionWithPointLayer = 4;
+constexpr uint8_t kFirstVersionWithPatchLevels = 5;
 constexpr uint8_t kOldestReadableSyntaxVersion = 2;
 constexpr int kMaxCellMantissaBits = 12;
 
@@ -60,6 +63,8 @@ struct StreamHeader {
   uint8_t version = kHeightFieldSyntaxVersion;
   WaveletMode wavelet = WaveletMode::kShapeAdaptive;
   uint8_t wavelet_levels = 4;          // per patch: min(this, what the grid allows)
+  // Version 5: every patch header names its own levels (at most wavelet_levels).
+  bool per_patch_levels = false;
   std::array<float, 3> box_min = {0, 0, 0};  // origins are coded relative to this corner
   int8_t origin_exponent = 0;          // origin quantum = 2^origin_exponent
   uint8_t origin_bits = 16;            // bits per quantized origin coordinate (1..31)
@@ -85,8 +90,15 @@ struct PatchHeader {
   uint16_t cell_mantissa = 0;
   int8_t cell_exponent = 0;
   uint32_t width = 0, height = 0;  // grid size in cells, 1..kMaxGridSide
+  // Levels of this patch's transform (then min'd with what the grid allows); coded only where
+  // the stream header has per_patch_levels, else the stream's wavelet_levels.
+  uint8_t wavelet_levels = 4;
 };
 void WritePatchHeader(const StreamHeader &s, const PatchHeader &h, BitWriter *w);
+// The levels a patch's transform is asked for: its own where the stream has per_patch_levels.
+inline int PatchWaveletLevels(const StreamHeader &s, const PatchHeader &h) {
+  return s.per_patch_levels ? h.wavelet_levels : s.wavelet_levels;
+}
 Status ParsePatchHeader(const StreamHeader &s, BitReader *r, PatchHeader *h);
 
 // Per patch, in the position section: where its embedded wavelet stream stops.
