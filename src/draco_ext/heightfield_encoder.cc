@@ -535,7 +535,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   auto prepared_or = hf::PrepareHeightField(points, in.normals.empty() ? nullptr : &in.normals,
                                             in.codec);
   if (!prepared_or.ok()) return ToDracoStatus(prepared_or.status());
-  hf::PreparedHeightField full = std::move(prepared_or).value();
+  const hf::PreparedHeightField full = std::move(prepared_or).value();
   if (options.log) {
     char line[160];
     std::snprintf(line, sizeof(line), "  %-18s %8.2f s\n  %-18s %8.2f s\n  %-18s %8.2f s",
@@ -553,6 +553,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   // exactly the decoder's.
   const hf::PreparedHeightField *prepared = &full;
   hf::PreparedHeightField reduced;
+  hf::PreparedHeightField leveled;  // `prepared` with wavelet levels chosen per patch
   hf::GeometrySection geometry;
   std::vector<uint32_t> patch_of_point;
   hf::PointList resampled;
@@ -702,41 +703,6 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   // the point layer is chosen (hfcore/point_layer.h); then the streams are cut again in what
   // the layer leaves of the budget.
   DRACO_RETURN_IF_ERROR(cut());
-  if (!lossless && !quality_target && section.lambda > 0) {
-    // Wavelet levels per patch at that price (small grids at low rates code better with
-    // fewer: armadillo_50k at 0.5 bpp, e_mesh_sym 20.77 with 4 levels everywhere, 20.14 with 1).
-    // Kept if the cut in the same budget then has less distortion.
-    size_t changed = 0;
-    auto levels_or = hf::ChooseWaveletLevels(full, section.lambda, options.threads, &changed);
-    if (!levels_or.ok()) return ToDracoStatus(levels_or.status());
-    if (changed > 0) {
-      const double distortion = section.distortion;
-      const bool met = section.target_met;
-      hf::PreparedHeightField previous = std::move(full);
-      full = std::move(levels_or).value();
-      DRACO_RETURN_IF_ERROR(use_patches(&full));
-      DRACO_RETURN_IF_ERROR(cut());
-      const bool better = (section.target_met && !met) ||
-                          (section.target_met == met && section.distortion < distortion);
-      if (options.log) {
-        char line[200];
-        std::snprintf(line, sizeof(line),
-                      "  wavelet levels: %zu of %zu patches with fewer -> height distortion "
-                      "%.4g (all %d levels %.4g): %s",
-                      changed, full.patches.patches.size(), section.distortion,
-                      static_cast<int>(full.stream.wavelet_levels), distortion,
-                      better ? "per patch" : "kept");
-        options.log(line);
-      }
-      if (better) {
-        rep.fewer_level_patches = changed;
-      } else {
-        full = std::move(previous);
-        DRACO_RETURN_IF_ERROR(use_patches(&full));
-        DRACO_RETURN_IF_ERROR(cut());
-      }
-    }
-  }
   const double lambda = section.lambda;
   const std::vector<hf::WaveletStreamHeader> first_streams = section.streams;
   DRACO_RETURN_IF_ERROR(cut_with_layer(0));
@@ -838,6 +804,49 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       options.log(line);
     }
     if (!better) DRACO_RETURN_IF_ERROR(restore(&coarse));
+  }
+  if (!lossless && !quality_target && section.lambda > 0) {
+    // Last, with patches and layer settled: wavelet levels per patch at the cut's price of a
+    // bit (small grids at low rates code better with fewer: armadillo_50k at 0.5 bpp,
+    // e_mesh_sym 20.77 with 4 levels everywhere, 19.90 chosen). Before the small patches are
+    // weighed against the layer it would keep patches that are better dropped (autzen_lidar
+    // at 8 bpp: E_rms 0.90 -> 1.25). Kept if the cut in the same budget decodes closer to the
+    // resampled heights (the squared error, measured).
+    size_t changed = 0;
+    auto levels_or = hf::ChooseWaveletLevels(*prepared, section.lambda, options.threads, &changed);
+    if (!levels_or.ok()) return ToDracoStatus(levels_or.status());
+    auto height_error = [&]() {
+      double sum = 0;
+      for (size_t i = 0; i < decoded_points.size() && i < resampled.size(); ++i)
+        sum += (decoded_points[i] - resampled[i]).squaredNorm();
+      return sum;
+    };
+    if (changed > 0) {
+      const double all_levels_error = height_error();
+      const bool met = section.target_met;
+      Outcome all_levels = keep();
+      leveled = std::move(levels_or).value();
+      DRACO_RETURN_IF_ERROR(use_patches(&leveled));
+      DRACO_RETURN_IF_ERROR(cut());
+      const double fewer_error = height_error();
+      const bool better = (section.target_met && !met) ||
+                          (section.target_met == met && fewer_error < all_levels_error);
+      if (options.log) {
+        char line[200];
+        std::snprintf(line, sizeof(line),
+                      "  wavelet levels: %zu of %zu patches with fewer -> height error %.4g "
+                      "(all %d levels %.4g): %s",
+                      changed, leveled.patches.patches.size(), fewer_error,
+                      static_cast<int>(leveled.stream.wavelet_levels), all_levels_error,
+                      better ? "per patch" : "kept");
+        options.log(line);
+      }
+      if (better) {
+        rep.fewer_level_patches = changed;
+      } else {
+        DRACO_RETURN_IF_ERROR(restore(&all_levels));
+      }
+    }
   }
   decoded_points.insert(decoded_points.end(), layer.decoded.begin(), layer.decoded.end());
   draco::PointCloud &decoded = *decoded_cloud;
