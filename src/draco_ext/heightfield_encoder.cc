@@ -347,24 +347,37 @@ class QualityMeter {
  public:
   QualityMeter(const hf::PointList &original, const hf::TriangleMeshDistance *mesh, int threads)
       : mls_(hf::MetricsOptions().mls), original_(original, mls_), mesh_(mesh), threads_(threads) {}
-  QualityFigures Measure(const hf::PointList &decoded) const {
+  // Only the figures asked for are measured (the others are left -1): each is two surface
+  // distances on the subsamples, most of an encode's time (bunny at 2 bpp: two thirds with
+  // both figures for every grid candidate).
+  QualityFigures Measure(const hf::PointList &decoded, bool want_mls = true,
+                         bool want_points = true) const {
     constexpr size_t kSamples = 40000;  // per direction; an estimate of the full count
+    QualityFigures f{-1.0, -1.0};
     const hf::MlsSurface decoded_surface(decoded, mls_);
-    const double reverse = hf::RmsSurfaceDistance(
-        original_, decoded_surface, hf::MlsSampling::kSurfaceSamples, threads_, nullptr, kSamples);
-    const double forward_mls = hf::RmsSurfaceDistance(
-        decoded_surface, original_, hf::MlsSampling::kSurfaceSamples, threads_, nullptr, kSamples);
+    double reverse = -1;  // d(S, S^) of the original's surface samples, shared
+    if (want_mls || (want_points && mesh_ == nullptr))
+      reverse = hf::RmsSurfaceDistance(original_, decoded_surface, hf::MlsSampling::kSurfaceSamples,
+                                       threads_, nullptr, kSamples);
+    if (want_mls) {
+      const double forward_mls = hf::RmsSurfaceDistance(
+          decoded_surface, original_, hf::MlsSampling::kSurfaceSamples, threads_, nullptr, kSamples);
+      f.mls = std::max(forward_mls, reverse);
+    }
+    if (!want_points) return f;
     if (mesh_ == nullptr) {
       const double forward_points = hf::RmsSurfaceDistance(
           decoded_surface, original_, hf::MlsSampling::kRawPoints, threads_, nullptr, kSamples);
-      return {std::max(forward_mls, reverse), std::max(forward_points, reverse)};
+      f.points = std::max(forward_points, reverse);
+      return f;
     }
     // e_mesh_sym: the vertices lie on the mesh, so they are measured themselves.
     const double forward_mesh =
         hf::MeasurePointsToMesh(*mesh_, decoded, threads_, nullptr, kSamples).rms;
     const double reverse_vertices = hf::RmsSurfaceDistance(
         original_, decoded_surface, hf::MlsSampling::kRawPoints, threads_, nullptr, kSamples);
-    return {std::max(forward_mls, reverse), std::max(forward_mesh, reverse_vertices)};
+    f.points = std::max(forward_mesh, reverse_vertices);
+    return f;
   }
 
  private:
@@ -719,8 +732,9 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     }
     hf::PointList all = decoded_points;
     all.insert(all.end(), layer.decoded.begin(), layer.decoded.end());
-    const QualityFigures f = meter->Measure(all);
-    return points_metric && in.mesh != nullptr ? f.points : f.mls;
+    const bool mesh_points = points_metric && in.mesh != nullptr;
+    const QualityFigures f = meter->Measure(all, !mesh_points, mesh_points);
+    return mesh_points ? f.points : f.mls;
   };
   const char *measure_name = points_metric && in.mesh != nullptr ? "points" : "E_rms";
   double error = -1;  // of the current outcome, once measured
@@ -929,6 +943,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
     HeightFieldEncodeReport report;
     QualityFigures figures;
     double error = 0;
+    hf::PointList decoded;  // kept to measure the winner's other figure
   };
   // Better: meets the target where the other does not, else the smaller file if neither
   // does, else the smaller error.
@@ -945,7 +960,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
     auto c = std::make_unique<Candidate>();
     c->scale = scale;
     SetSamplingScale(scale, options, &in.codec);
-    hf::PointList decoded;
+    hf::PointList &decoded = c->decoded;
     DRACO_RETURN_IF_ERROR(
         EncodeWithInput(input, in, options, &c->bytes, &c->report, &decoded, &meter));
     if (tried.empty() && c->report.output_points > 0) {
@@ -956,7 +971,8 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
           std::max(0.0, static_cast<double>(c->report.container_bits) - kContainerBits) /
           static_cast<double>(c->report.output_points);
     }
-    c->figures = meter.Measure(decoded);
+    // The figure the search compares; the other one is measured for the winner only.
+    c->figures = meter.Measure(decoded, !points_metric, points_metric);
     c->error = points_metric ? c->figures.points : c->figures.mls;
     if (options.log) {
       char line[200];
@@ -1026,6 +1042,12 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   }
   out->Clear();
   out->Encode(best->bytes.data(), best->bytes.size());
+  const QualityFigures other = meter.Measure(best->decoded, points_metric, !points_metric);
+  if (points_metric) {
+    best->figures.mls = other.mls;
+  } else {
+    best->figures.points = other.points;
+  }
   rep = std::move(best->report);
   rep.measured_e_rms_units = best->figures.mls / (1e-4 * rep.bbox_diagonal);
   rep.measured_points_units = best->figures.points / (1e-4 * rep.bbox_diagonal);
