@@ -534,6 +534,12 @@ void SetSamplingScale(double scale, const HeightFieldEncoderOptions &options,
   }
 }
 
+// An alternative cut is better if it meets the target where the other does not, or, both
+// meeting it or both missing it, has the smaller error.
+bool Improves(bool met, double error, bool other_met, double other_error) {
+  return (met && !other_met) || (met == other_met && error < other_error);
+}
+
 // One encode at the sampling scale of `in.codec`; `decoded_points` receives the positions the
 // decoder will produce.
 draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput &in,
@@ -780,8 +786,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       DRACO_RETURN_IF_ERROR(cut());
       DRACO_RETURN_IF_ERROR(cut_with_layer(0));
       const double reduced_error = measure();
-      const bool better = (section.target_met && !all_met) ||
-                          (section.target_met == all_met && reduced_error < all_error);
+      const bool better = Improves(section.target_met, reduced_error, all_met, all_error);
       if (options.log) {
         char line[200];
         std::snprintf(line, sizeof(line),
@@ -806,8 +811,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     DRACO_RETURN_IF_ERROR(cut());
     DRACO_RETURN_IF_ERROR(cut_with_layer(-1));
     const double fine_error = measure();
-    const bool better = (section.target_met && !met) ||
-                        (section.target_met == met && fine_error < error);
+    const bool better = Improves(section.target_met, fine_error, met, error);
     if (options.log) {
       char line[200];
       std::snprintf(line, sizeof(line),
@@ -843,8 +847,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       DRACO_RETURN_IF_ERROR(use_patches(&leveled));
       DRACO_RETURN_IF_ERROR(cut());
       const double fewer_error = height_error();
-      const bool better = (section.target_met && !met) ||
-                          (section.target_met == met && fewer_error < all_levels_error);
+      const bool better = Improves(section.target_met, fewer_error, met, all_levels_error);
       if (options.log) {
         char line[200];
         std::snprintf(line, sizeof(line),
