@@ -161,7 +161,7 @@ const std::vector<HeightFieldFlag> &HeightFieldFlags() {
          t.options->zero_padding = true;
          return std::string();
        }},
-      {"-levels", "<n>", "wavelet decomposition levels, default=4.",
+      {"-levels", "<n>", "most wavelet decomposition levels, default=4 (a patch\n                        takes fewer where that codes better at the rate).",
        IntFlag(0, 8,
                [](int n, hfdraco::HeightFieldEncoderOptions *o) { o->wavelet_levels = n; })},
       {"-threads", "<n>", "worker threads, default=all cores (same output for any count).",
