@@ -70,6 +70,20 @@ uint32_t DecodeSymbol(const Symbol &s, std::vector<hf::AdaptiveBitModel> *models
   return 0;
 }
 
+TEST(ArithmeticCoder, AdaptiveProbabilityEqualsTheDivisionForEveryCount) {
+  // The adaptive model divides by a multiplication with a reciprocal: exact for every count
+  // pair a model can hold.
+  size_t mismatches = 0;
+  for (uint32_t total = 0; total < hf::AdaptiveBitModel::kCountLimit; ++total) {
+    for (uint32_t ones = 0; ones <= total; ++ones) {
+      const uint32_t divided =
+          hf::ClampProbability(((2 * ones + 1) << hf::kProbabilityBits) / (2 * total + 2));
+      mismatches += hf::AdaptiveBitModel::Probability(total - ones, ones) != divided;
+    }
+  }
+  EXPECT_EQ(mismatches, 0u);
+}
+
 TEST(ArithmeticCoder, RoundTripWithMarkers) {
   for (uint32_t seed : {1u, 2u, 3u}) {
     const std::vector<Symbol> symbols = MakeSymbols(20000, seed);

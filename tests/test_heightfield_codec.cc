@@ -371,6 +371,50 @@ TEST_F(HeightFieldCodec, TruncatedFilesGiveAnErrorOrADecodeNeverACrash) {
   (void)decoded;
 }
 
+// Every attribute value of every point, as bytes: equal clouds decode to equal strings.
+std::string DecodedBytes(const std::string &bytes, size_t length, int threads) {
+  auto decoded = hfdraco::DecodeBuffer(bytes.data(), length, threads);
+  EXPECT_TRUE(decoded.ok()) << decoded.status().error_msg_string();
+  if (!decoded.ok()) return {};
+  const draco::PointCloud &pc = *decoded.value();
+  std::string out;
+  for (int a = 0; a < pc.num_attributes(); ++a) {
+    const draco::PointAttribute *att = pc.attribute(a);
+    for (uint32_t i = 0; i < pc.num_points(); ++i) {
+      const uint8_t *value = att->GetAddress(att->mapped_index(draco::PointIndex(i)));
+      out.append(reinterpret_cast<const char *>(value), static_cast<size_t>(att->byte_stride()));
+    }
+  }
+  return out;
+}
+
+TEST_F(HeightFieldCodec, DecodeIsTheSameForEveryThreadCount) {
+  // The decoder runs the per-patch work (wavelet layouts, tarp states, inverse transforms,
+  // points) on several threads: the points must not depend on how many.
+  for (const bool zero_padding : {false, true}) {
+    SCOPED_TRACE(zero_padding ? "zero padding" : "shape-adaptive");
+    hfdraco::HeightFieldEncoderOptions o;
+    o.bits_per_point = 2.0;
+    o.zero_padding = zero_padding;
+    const std::string bytes = Encode(*cloud_, o);
+    const std::string one = DecodedBytes(bytes, bytes.size(), 1);
+    ASSERT_GT(one.size(), 1000u);
+    EXPECT_TRUE(one == DecodedBytes(bytes, bytes.size(), 0)) << "all cores";
+    for (const int threads : {2, 3, 8}) {
+      EXPECT_TRUE(one == DecodedBytes(bytes, bytes.size(), threads)) << threads << " threads";
+    }
+    // A cut tarp stream takes the decoder's other path (decode, then decode the accepted
+    // units again).
+    const size_t cut = bytes.size() - bytes.size() / 5;
+    const std::string cut_one = DecodedBytes(bytes, cut, 1);
+    ASSERT_EQ(cut_one.size(), one.size());
+    EXPECT_FALSE(cut_one == one);
+    for (const int threads : {2, 8}) {
+      EXPECT_TRUE(cut_one == DecodedBytes(bytes, cut, threads)) << threads << " threads, cut";
+    }
+  }
+}
+
 TEST_F(HeightFieldCodec, CorruptedFilesNeverCrash) {
   hfdraco::HeightFieldEncoderOptions o;
   o.bits_per_point = 1.0;

@@ -8,6 +8,7 @@
 #include "coding_test_util.h"
 #include "hfcore/coding/tarp_decoder.h"
 #include "hfcore/coding/tarp_encoder.h"
+#include "hfcore/coding/tarp_model.h"
 #include "hfcore/coding/wavelet.h"
 
 namespace {
@@ -42,6 +43,25 @@ double HeightError(const Fixture &f, const std::vector<double> &decoded) {
     if (f.layout.pixel_mask[i]) sum += (heights[i] - f.heights[i]) * (heights[i] - f.heights[i]);
   }
   return sum;
+}
+
+TEST(Tarp, ContextProbabilityEqualsTheDivisionForEveryCount) {
+  // The significance models divide by a multiplication with a reciprocal: exact for every
+  // count pair a model can hold.
+  using Contexts = hf::tarp_internal::SignificanceContexts;
+  size_t mismatches = 0;
+  for (uint32_t total = 0; total < Contexts::kCountLimit; ++total) {
+    for (uint32_t ones = 0; ones <= total; ++ones) {
+      for (int bin = 0; bin < Contexts::kBins; ++bin) {
+        const uint64_t numerator =
+            uint64_t{ones} * hf::kProbabilityOne + uint64_t{Contexts::Prior(bin)} * Contexts::kPriorWeight;
+        const uint32_t divided =
+            hf::ClampProbability(static_cast<uint32_t>(numerator / (total + Contexts::kPriorWeight)));
+        mismatches += Contexts::CountProbability(total - ones, ones, bin) != divided;
+      }
+    }
+  }
+  EXPECT_EQ(mismatches, 0u);
 }
 
 TEST(Tarp, EveryTruncationPointDecodesExactly) {

@@ -26,6 +26,24 @@
 
 namespace hfdraco {
 
+// What EncodeHeightField reports to HeightFieldEncoderOptions::progress while it runs.
+struct EncodeProgress {
+  // What runs now: a geometry stage ("mls", "neighbours", "normals", "orientation", "partition",
+  // "parameterization", "resampling", "gap filling"), then "coding" (embedded streams), "rate
+  // trials" (cuts, point layer, wavelet levels), "measuring" (a grid-search candidate's error),
+  // "finishing"; "done" with the last call.
+  std::string stage;
+  // Of the whole encode, in [0, 1]: never decreases from one call to the next, and is 1 in the
+  // last call only (stage "done"). An estimate from the stages reached (a stage's typical share
+  // of the time), not a clock: the same encode reports the same fractions.
+  double fraction = 0.0;
+  // With -scale auto the grid density is searched: candidate `candidate` (from 1) of about
+  // `candidates` (an estimate: the search stops when the error rises); else 1 of 1.
+  int candidate = 1;
+  int candidates = 1;
+  double sampling_scale = 0.0;  // of the candidate being encoded
+};
+
 struct HeightFieldEncoderOptions {
   // Rate target. The default knob is bits per input point over the whole file (8 * bytes /
   // input points). A positive target_bytes replaces it by a file size; a positive target_psnr
@@ -85,6 +103,11 @@ struct HeightFieldEncoderOptions {
   int threads = 0;  // <= 0: all cores; the output does not depend on it
   // Progress lines (stage names and times); may be empty.
   std::function<void(const std::string &)> log;
+  // Progress as a fraction (see EncodeProgress); may be empty. Called about a dozen times per
+  // grid-density candidate, never concurrently, and once with fraction 1 when the encode
+  // succeeds (not after an error). It does not change the output. ResampleHeightFields does
+  // not call it.
+  std::function<void(const EncodeProgress &)> progress;
 };
 
 struct HeightFieldEncodeReport {
@@ -162,6 +185,10 @@ draco::StatusOr<ResampledHeightFields> ResampleHeightFields(
 // Decodes any Draco file: the height-field method and every stock Draco point cloud or mesh
 // (a draco::Mesh is returned for meshes).
 draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeBuffer(const char *data, size_t size);
+// The same on up to `threads` threads (<= 0: all cores, as above) for the height-field
+// method's per-patch work; the decoded geometry does not depend on the count.
+draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeBuffer(const char *data, size_t size,
+                                                                 int threads);
 
 }  // namespace hfdraco
 

@@ -22,7 +22,7 @@ draco::Status DecodeError(const draco::Status &status, const char *what) {
 }
 
 draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeGeometryUnguarded(
-    draco::DecoderBuffer *buffer);
+    draco::DecoderBuffer *buffer, int threads);
 
 }  // namespace
 
@@ -85,12 +85,17 @@ draco::StatusOr<DracoHeaderInfo> ReadDracoHeader(const draco::DecoderBuffer &buf
 }
 
 draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeGeometry(draco::DecoderBuffer *buffer) {
+  return DecodeGeometry(buffer, 0);
+}
+
+draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeGeometry(draco::DecoderBuffer *buffer,
+                                                                   int threads) {
   // Draco's decoders size their arrays from counts in the file before reading the data those
   // counts describe (e.g. PointAttribute::Reset(num_points) of the sequential point-cloud
   // decoder), so a few crafted bytes can ask for more memory than exists. The allocation
   // then throws; report it instead of terminating the process.
   try {
-    return DecodeGeometryUnguarded(buffer);
+    return DecodeGeometryUnguarded(buffer, threads);
   } catch (const std::bad_alloc &) {
     return draco::Status(draco::Status::DRACO_ERROR,
                          "out of memory while decoding: the file declares more data than can be "
@@ -105,14 +110,14 @@ draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeGeometry(draco::Decode
 namespace {
 
 draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeGeometryUnguarded(
-    draco::DecoderBuffer *buffer) {
+    draco::DecoderBuffer *buffer, int threads) {
   if (buffer == nullptr) {
     return draco::Status(draco::Status::INVALID_PARAMETER, "DecodeGeometry: null buffer");
   }
   DRACO_ASSIGN_OR_RETURN(const DracoHeaderInfo header, ReadDracoHeader(*buffer));
 
   if (header.is_height_field()) {
-    auto decoded = DecodeHeightFieldPointCloud(buffer);
+    auto decoded = DecodeHeightFieldPointCloud(buffer, threads);
     if (!decoded.ok()) return DecodeError(decoded.status(), "height-field decode failed");
     if (decoded.value() == nullptr) {
       return draco::Status(draco::Status::DRACO_ERROR, "height-field decoder returned nothing");

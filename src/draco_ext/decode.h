@@ -37,6 +37,10 @@ draco::StatusOr<DracoHeaderInfo> ReadDracoHeader(const draco::DecoderBuffer &buf
 // to DecodeHeightFieldPointCloud; every other file goes to draco::Decoder. Mesh files come back
 // as a draco::Mesh (use AsMesh to tell). Errors name the stage that failed.
 draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeGeometry(draco::DecoderBuffer *buffer);
+// The same, with the height-field method's per-patch work on up to `threads` threads (<= 0:
+// all cores); the result does not depend on the count.
+draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeGeometry(draco::DecoderBuffer *buffer,
+                                                                   int threads);
 
 // The mesh behind `geometry`, or nullptr if it is a plain point cloud.
 const draco::Mesh *AsMesh(const draco::PointCloud *geometry);

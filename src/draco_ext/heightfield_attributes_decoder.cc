@@ -19,28 +19,32 @@ bool HeightFieldAttributesDecoder::DecodePortableAttributes(draco::DecoderBuffer
                                       "height-field coder carries a non-position attribute"));
   }
   const auto *data = reinterpret_cast<const uint8_t *>(in_buffer->data_head());
-  size_t consumed = 0;
-  auto points = hf::DecodePositionSection(owner_->geometry(), data,
-                                          static_cast<size_t>(in_buffer->remaining_size()),
-                                          &consumed);
-  if (!points.ok()) return owner_->Fail(ToDracoStatus(points.status()));
-  in_buffer->Advance(static_cast<int64_t>(consumed));
-  hf::PointList &p = points.value();
+  // The patches' points, then the point layer's, straight into the attribute's values.
   const hf::PointList &layer = owner_->layer_points();
-  p.insert(p.end(), layer.begin(), layer.end());
-  if (p.size() != pc->num_points())
+  const size_t total = pc->num_points();
+  if (owner_->geometry()->num_points + layer.size() != total)
     return owner_->Fail(draco::Status(draco::Status::DRACO_ERROR, "point count mismatch"));
-  att->Reset(p.size());
+  att->Reset(total);
   att->SetIdentityMapping();
-  for (size_t i = 0; i < p.size(); ++i) {
-    const float xyz[3] = {static_cast<float>(p[i].x()), static_cast<float>(p[i].y()),
-                          static_cast<float>(p[i].z())};
-    // Only a corrupt frame or bit-plane range can put a point beyond float32.
-    if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2]))
-      return owner_->Fail(draco::Status(draco::Status::DRACO_ERROR,
-                                        "decoded positions exceed the float32 range (corrupt file)"));
-    att->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), xyz);
+  float *xyz = reinterpret_cast<float *>(att->GetAddress(draco::AttributeValueIndex(0)));
+  size_t consumed = 0, patch_points = 0;
+  const hf::Status decoded = hf::DecodePositionSectionToFloats(
+      owner_->geometry(), data, static_cast<size_t>(in_buffer->remaining_size()), &consumed, xyz,
+      total - layer.size(), &patch_points, nullptr, owner_->threads());
+  if (!decoded.ok()) return owner_->Fail(ToDracoStatus(decoded));
+  if (patch_points + layer.size() != total)
+    return owner_->Fail(draco::Status(draco::Status::DRACO_ERROR, "point count mismatch"));
+  in_buffer->Advance(static_cast<int64_t>(consumed));
+  float *out = xyz + 3 * patch_points;
+  for (const hf::Vec3 &point : layer) {
+    for (int c = 0; c < 3; ++c) *out++ = static_cast<float>(point[c]);
   }
+  // Only a corrupt frame or bit-plane range can put a point beyond float32.
+  bool finite = true;
+  for (size_t i = 0; i < 3 * total; ++i) finite &= std::isfinite(xyz[i]);
+  if (!finite)
+    return owner_->Fail(draco::Status(draco::Status::DRACO_ERROR,
+                                      "decoded positions exceed the float32 range (corrupt file)"));
   return true;
 }
 

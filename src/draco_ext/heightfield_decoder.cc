@@ -6,9 +6,10 @@
 namespace hfdraco {
 
 draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeHeightFieldPointCloud(
-    draco::DecoderBuffer *buffer) {
+    draco::DecoderBuffer *buffer, int threads) {
   auto pc = std::make_unique<draco::PointCloud>();
   HeightFieldPointCloudDecoder decoder;
+  decoder.set_threads(threads);
   draco::DecoderOptions options;
   const draco::Status status = decoder.Decode(options, buffer, pc.get());
   if (!status.ok()) {

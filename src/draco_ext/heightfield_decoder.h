@@ -12,8 +12,9 @@
 namespace hfdraco {
 
 // Decodes a whole .drc buffer whose header names the height-field method.
+// Per-patch work runs on up to `threads` threads (<= 0: all cores); same result for any count.
 draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeHeightFieldPointCloud(
-    draco::DecoderBuffer *buffer);
+    draco::DecoderBuffer *buffer, int threads = 0);
 
 }  // namespace hfdraco
 

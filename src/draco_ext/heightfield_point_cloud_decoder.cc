@@ -63,7 +63,8 @@ bool HeightFieldPointCloudDecoder::DecodeGeometryData() {
   draco::DecoderBuffer *in = buffer();
   const auto *data = reinterpret_cast<const uint8_t *>(in->data_head());
   size_t consumed = 0;
-  auto parsed = hf::ParseGeometrySection(data, static_cast<size_t>(in->remaining_size()), &consumed);
+  auto parsed = hf::ParseGeometrySection(data, static_cast<size_t>(in->remaining_size()), &consumed,
+                                         threads_);
   if (!parsed.ok()) return Fail(ToDracoStatus(parsed.status()));
   geometry_ = std::move(parsed).value();
   in->Advance(static_cast<int64_t>(consumed));

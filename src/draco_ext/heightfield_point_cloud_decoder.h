@@ -26,6 +26,9 @@ class HeightFieldPointCloudDecoder : public draco::PointCloudDecoder {
   // Counts the bytes per point of an attribute besides POSITION against
   // kMaxOtherAttributeBytesPerPoint (false, with the error recorded, beyond it).
   bool AddOtherAttributeBytes(int64_t bytes_per_point);
+  // Threads for the per-patch work (<= 0: all cores); the result does not depend on it.
+  void set_threads(int threads) { threads_ = threads; }
+  int threads() const { return threads_; }
 
  protected:
   bool DecodeGeometryData() override;
@@ -36,6 +39,7 @@ class HeightFieldPointCloudDecoder : public draco::PointCloudDecoder {
   hf::PointList layer_points_;
   draco::Status error_;
   int64_t other_attribute_bytes_ = 0;
+  int threads_ = 0;
 };
 
 }  // namespace hfdraco

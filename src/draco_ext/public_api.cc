@@ -11,4 +11,11 @@ draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeBuffer(const char *dat
   return DecodeGeometry(&buffer);
 }
 
+draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeBuffer(const char *data, size_t size,
+                                                                 int threads) {
+  draco::DecoderBuffer buffer;
+  buffer.Init(data, size);
+  return DecodeGeometry(&buffer, threads);
+}
+
 }  // namespace hfdraco

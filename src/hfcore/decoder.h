@@ -25,9 +25,10 @@ struct GeometrySection {
 };
 
 // Parses a geometry section at the start of [data, data + size); `consumed` receives its
-// length in bytes.
+// length in bytes. `threads` (<= 0: all cores) build the per-patch parts (wavelet layouts);
+// the masks are decoded in order. The result does not depend on `threads`.
 StatusOr<GeometrySection> ParseGeometrySection(const uint8_t *data, size_t size,
-                                               size_t *consumed);
+                                               size_t *consumed, int threads = 0);
 
 // How much of a position section was decoded.
 struct PositionDecodeInfo {
@@ -41,10 +42,19 @@ struct PositionDecodeInfo {
 // points (patch by patch, row-major within a patch: patch.h ReconstructPoints order). A
 // section whose stream is cut short (the end of a truncated file) decodes to the passes that
 // the bytes present determine exactly (tarp_interleave.h): a coarser result, not an error;
-// a damaged or cut header is an error.
+// a damaged or cut header is an error. The tarp stream is decoded in order; the inverse
+// transforms and the points of the patches on up to `threads` threads (<= 0: all cores),
+// with the same result for any count.
 StatusOr<PointList> DecodePositionSection(GeometrySection *geometry, const uint8_t *data,
                                           size_t size, size_t *consumed,
-                                          PositionDecodeInfo *info = nullptr);
+                                          PositionDecodeInfo *info = nullptr, int threads = 0);
+
+// The same, with the points rounded to float32 into xyz[0, 3 * *points) (room for
+// `max_points` points), without the binary64 point list.
+Status DecodePositionSectionToFloats(GeometrySection *geometry, const uint8_t *data, size_t size,
+                                     size_t *consumed, float *xyz, size_t max_points,
+                                     size_t *points, PositionDecodeInfo *info = nullptr,
+                                     int threads = 0);
 
 }  // namespace hf
 

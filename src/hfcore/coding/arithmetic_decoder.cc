@@ -15,23 +15,6 @@ ArithmeticDecoder::ArithmeticDecoder(const uint8_t *data, size_t size)
   for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | NextByte();
 }
 
-bool ArithmeticDecoder::DecodeBit(uint32_t probability_of_one) {
-  const uint64_t range_one = (range_ * ClampProbability(probability_of_one)) >> kProbabilityBits;
-  const uint64_t range_zero = range_ - range_one;
-  // Offset of the code value in the interval; wraps to a huge value if the code is below low,
-  // which can only happen for truncated or corrupt streams.
-  const uint64_t offset = (code_ - low_) & kWordMask;
-  const bool bit = offset >= range_zero;
-  if (bit) {
-    low_ += range_zero;
-    range_ = range_one;
-  } else {
-    range_ = range_zero;
-  }
-  Normalize();
-  return bit;
-}
-
 uint32_t ArithmeticDecoder::DecodeRawBits(int count) {
   uint32_t value = 0;
   for (int i = 0; i < std::min(count, 32); ++i) {

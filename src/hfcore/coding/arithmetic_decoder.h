@@ -16,7 +16,25 @@ class ArithmeticDecoder {
   // `data` must stay valid while decoding; size 0 is allowed (all zeros).
   ArithmeticDecoder(const uint8_t *data, size_t size);
 
-  bool DecodeBit(uint32_t probability_of_one);
+  // Inline: the tarp and mask decoders call it once per symbol.
+  bool DecodeBit(uint32_t probability_of_one) {
+    const uint64_t range_one = (range_ * ClampProbability(probability_of_one)) >> kProbabilityBits;
+    const uint64_t range_zero = range_ - range_one;
+    // Offset of the code value in the interval; wraps to a huge value if the code is below
+    // low, which can only happen for truncated or corrupt streams.
+    const uint64_t offset = (code_ - low_) & 0xFFFFFFFFu;
+    const bool bit = offset >= range_zero;
+    if (bit) {
+      low_ += range_zero;
+      range_ = range_one;
+    } else {
+      range_ = range_zero;
+    }
+    // Normalize()'s first test, inline: most symbols need no renormalisation.
+    if (range_ >= (uint64_t{1} << 16) && ((low_ ^ (low_ + range_ - 1)) >> 24) != 0) return bit;
+    Normalize();
+    return bit;
+  }
   bool DecodeBitWithProbability(double probability_of_one) {
     return DecodeBit(QuantizeProbability(probability_of_one));
   }

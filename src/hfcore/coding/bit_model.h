@@ -38,10 +38,17 @@ class AdaptiveBitModel {
  public:
   static constexpr uint32_t kCountLimit = 1024;
 
-  uint32_t probability_of_one() const {
-    // (ones + 1/2) / (total + 1), in 2^-16 units.
-    const uint32_t numerator = (2 * ones_ + 1) << kProbabilityBits;
-    return ClampProbability(numerator / (2 * (zeros_ + ones_) + 2));
+  uint32_t probability_of_one() const { return Probability(zeros_, ones_); }
+
+  // (ones + 1/2) / (total + 1), in 2^-16 units, for zeros + ones < kCountLimit:
+  // ClampProbability(((2 ones + 1) << 16) / (2 (zeros + ones) + 2)), the division done as a
+  // multiplication by the reciprocal (exact: the numerator is below 2^27 and the denominator
+  // at most 2^11, so with m = ceil(2^38 / d) = (2^38 + e) / d, e < d, the error n e / (d 2^38)
+  // stays below 1 / d; tests check every count pair).
+  static uint32_t Probability(uint32_t zeros, uint32_t ones) {
+    const uint64_t numerator = uint64_t{2 * ones + 1} << kProbabilityBits;
+    return ClampProbability(
+        static_cast<uint32_t>((numerator * Reciprocals()[zeros + ones]) >> kReciprocalShift));
   }
 
   void Update(bool bit) {
@@ -57,6 +64,22 @@ class AdaptiveBitModel {
   }
 
  private:
+  static constexpr int kReciprocalShift = 38;
+  // value[t] = ceil(2^38 / (2 t + 2)) for a total t = zeros + ones.
+  struct ReciprocalTable {
+    uint64_t value[kCountLimit] = {};
+    constexpr ReciprocalTable() {
+      for (uint32_t t = 0; t < kCountLimit; ++t) {
+        const uint64_t d = 2 * uint64_t{t} + 2;
+        value[t] = ((uint64_t{1} << kReciprocalShift) + d - 1) / d;
+      }
+    }
+  };
+  static const uint64_t *Reciprocals() {
+    static constexpr ReciprocalTable kTable;
+    return kTable.value;
+  }
+
   uint32_t zeros_ = 0;
   uint32_t ones_ = 0;
 };

@@ -9,6 +9,7 @@
 #include "hfcore/coding/arithmetic_encoder.h"
 #include "hfcore/coding/grid.h"
 #include "hfcore/coding/tarp_model.h"
+#include "hfcore/parallel.h"
 
 namespace hf {
 namespace {
@@ -30,23 +31,6 @@ Status CheckLayouts(const std::vector<const WaveletLayout *> &layouts,
 }
 
 size_t Cells(const WaveletLayout &layout) { return layout.coefficient_mask.size(); }
-
-// What EncodeTarp / DecodeTarp keep per patch across its passes.
-struct PatchCoder {
-  PatchCoder(const WaveletLayout &layout, bool coded)
-      : state(coded ? Cells(layout) : 0),
-        contexts(coded ? std::make_unique<tarp_internal::SignificanceContexts>(layout) : nullptr) {}
-  tarp_internal::CodingState state;
-  std::unique_ptr<tarp_internal::SignificanceContexts> contexts;
-};
-
-std::vector<PatchCoder> MakeCoders(const std::vector<const WaveletLayout *> &layouts,
-                                   const std::vector<TarpPlan> &plans) {
-  std::vector<PatchCoder> coders;
-  coders.reserve(plans.size());
-  for (size_t i = 0; i < plans.size(); ++i) coders.emplace_back(*layouts[i], plans[i].passes > 0);
-  return coders;
-}
 
 }  // namespace
 
@@ -100,6 +84,222 @@ uint64_t TarpCellPasses(const std::vector<const WaveletLayout *> &layouts,
   return total;
 }
 
+namespace {
+
+// The state of one patch's passes, for the decoder and EncodeInterleavedTarp alike:
+// tarp_model.h's CodingState and SignificanceContexts (the same model, so the same
+// probabilities as EncodeTarp / DecodeTarp), scanned by the passes below, which
+// give every symbol the probability SignificancePass / RefinementPass give it but skip the
+// work whose results no symbol reads.
+struct PatchDecoder {
+  tarp_internal::CodingState state{0};
+  std::unique_ptr<tarp_internal::SignificanceContexts> contexts;
+  // Per subband: coded positions not yet significant.
+  std::vector<uint32_t> pending;
+  // Per subband row (band b's rows from first_span[b]): the columns from its first to past its
+  // last coded position, relative to the band.
+  std::vector<uint32_t> first_span;
+  std::vector<std::pair<int, int>> spans;
+  // The positions significant before the last significance pass, in scan order: what the
+  // refinement pass of the same plane refines (RefinementPass: significant at a plane above).
+  std::vector<uint32_t> refine;
+};
+
+// Builds the states of the patches, in parallel (each touches its own only): zero
+// coefficients (in the caller's buffers where given, which are then moved from), and for
+// the patches with passes the tarp state.
+std::vector<PatchDecoder> MakeDecoders(const std::vector<const WaveletLayout *> &layouts,
+                                       const std::vector<TarpPlan> &plans, int threads,
+                                       std::vector<std::vector<double>> *buffers) {
+  std::vector<PatchDecoder> decoders(plans.size());
+  ParallelForRange(plans.size(), threads, 8, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const WaveletLayout &layout = *layouts[i];
+      PatchDecoder &d = decoders[i];
+      // CodingState::since stays empty: the refinement list replaces it.
+      if (buffers != nullptr) d.state.reconstruction = std::move((*buffers)[i]);
+      d.state.reconstruction.assign(Cells(layout), 0.0);
+      if (plans[i].passes <= 0) continue;
+      d.state.significant.assign(Cells(layout), 0);
+      d.contexts = std::make_unique<tarp_internal::SignificanceContexts>(layout);
+      d.pending.assign(layout.subbands.size(), 0);
+      d.first_span.assign(layout.subbands.size(), 0);
+      d.spans.clear();
+      for (size_t b = 0; b < layout.subbands.size(); ++b) {
+        const Subband &band = layout.subbands[b];
+        d.first_span[b] = static_cast<uint32_t>(d.spans.size());
+        uint32_t count = 0;
+        for (int y = band.y0; y < band.y0 + band.height; ++y) {
+          const uint8_t *coded = layout.coefficient_mask.data() +
+                                 static_cast<size_t>(y) * layout.width + band.x0;
+          int first = band.width, last = -1;
+          for (int c = 0; c < band.width; ++c) {
+            if (coded[c] == 0) continue;
+            ++count;
+            first = std::min(first, c);
+            last = c;
+          }
+          d.spans.emplace_back(last < 0 ? 0 : first, last + 1);
+        }
+        d.pending[b] = count;
+      }
+    }
+  });
+  return decoders;
+}
+
+// Reused across passes: tarp's column estimates and a row's decisions.
+struct PassScratch {
+  std::vector<double> p2;
+  std::vector<uint8_t> row_significance;
+};
+
+// tarp_internal::SignificancePass for the decoder (same floating-point sequence for every
+// estimate a symbol uses). Also lists the positions already significant (for the refinement
+// pass of this plane), and leaves a subband as soon as it has no position left to code: the
+// estimates past that point reach no symbol.
+template <typename Code>
+void DecodeSignificancePass(const WaveletLayout &layout, PatchDecoder *d, PassScratch *scratch,
+                            Code code) {
+  using tarp_internal::kAlpha;
+  using tarp_internal::kBeta;
+  const uint8_t *coded = layout.coefficient_mask.data();
+  uint8_t *significant = d->state.significant.data();
+  std::vector<uint32_t> &refine = d->refine;
+  refine.clear();
+  double *p2 = scratch->p2.data();
+  uint8_t *row_significance = scratch->row_significance.data();
+  for (size_t b = 0; b < layout.subbands.size(); ++b) {
+    const Subband &band = layout.subbands[b];
+    const int y_end = band.y0 + band.height;
+    uint32_t remaining = d->pending[b];  // to visit in this pass
+    uint32_t newly = 0;
+    int y = band.y0, c = 0;  // where the estimates stop being needed
+    if (remaining > 0) {
+      std::fill(p2, p2 + band.width, 0.0);
+      const std::pair<int, int> *spans = d->spans.data() + d->first_span[b];
+      for (; y < y_end; ++y) {
+        const size_t row = static_cast<size_t>(y) * layout.width + band.x0;
+        double p1 = 0.0;
+        int last_significant = -1;  // of the row's coded positions
+        // No coded position before the span's start or after its end: the estimates only
+        // decay and collect there, without branches.
+        const int span_begin = spans[y - band.y0].first, span_end = spans[y - band.y0].second;
+        for (c = 0; c < span_begin; ++c) p2[c] = p1 + kAlpha * p2[c];
+        for (c = span_begin; c < span_end; ++c) {
+          const size_t index = row + c;
+          if (!coded[index]) {
+            p2[c] = p1 + kAlpha * p2[c];
+            continue;
+          }
+          bool is_significant = significant[index] != 0;
+          if (is_significant) {
+            refine.push_back(static_cast<uint32_t>(index));
+          } else {
+            const double probability = kAlpha * (p1 + p2[c]);
+            is_significant = code(index, b, probability);
+            if (is_significant) {
+              significant[index] = 1;
+              ++newly;
+            }
+            if (--remaining == 0) break;
+          }
+          const double v = is_significant ? 1.0 : 0.0;
+          row_significance[c] = is_significant;
+          if (is_significant) last_significant = c;
+          p1 = kAlpha * p1 + kBeta * v;
+          p2[c] = p1 + kAlpha * p2[c];
+        }
+        if (remaining == 0) {
+          ++c;  // the rest of this row, then the rows below, only feed the refinement list
+          break;
+        }
+        for (c = span_end; c < band.width; ++c) p2[c] = p1 + kAlpha * p2[c];
+        // Right of the row's last significant position p3 is 0 and adds 0 to p2 (>= 0): start
+        // there.
+        double p3 = 0.0;
+        for (int k = last_significant; k >= 0; --k) {
+          p2[k] += kAlpha * p3;
+          if (coded[row + k]) p3 = kAlpha * p3 + kBeta * (row_significance[k] ? 1.0 : 0.0);
+        }
+      }
+    }
+    // Past the last position coded: the significant ones, in scan order.
+    for (; y < y_end; ++y, c = 0) {
+      const size_t row = static_cast<size_t>(y) * layout.width + band.x0;
+      for (; c < band.width; ++c) {
+        if (coded[row + c] && significant[row + c]) {
+          // Those that became significant in this pass were coded before the stop.
+          refine.push_back(static_cast<uint32_t>(row + c));
+        }
+      }
+    }
+    d->pending[b] -= newly;
+  }
+}
+
+// Decodes order[0, limit). With `check`, stops before a unit that would pass the cell-pass
+// budget and after one that made the decoder read beyond `present`; returns the number of
+// units accepted (the states then hold garbage for the patch of the first rejected unit).
+size_t DecodeUnits(const std::vector<const WaveletLayout *> &layouts,
+                   const std::vector<TarpPlan> &plans, const std::vector<TarpUnit> &order,
+                   size_t limit, const uint8_t *data, size_t size, bool check, size_t present,
+                   uint64_t max_cell_passes, std::vector<PatchDecoder> *decoders) {
+  ArithmeticDecoder decoder(data, size);
+  PassScratch scratch;
+  int widest = 0;
+  for (size_t i = 0; i < layouts.size(); ++i) {
+    if (plans[i].passes > 0) widest = std::max(widest, layouts[i]->width);
+  }
+  scratch.p2.resize(static_cast<size_t>(widest));
+  scratch.row_significance.resize(static_cast<size_t>(widest));
+  uint64_t cell_passes = 0;
+  for (size_t u = 0; u < limit; ++u) {
+    const TarpUnit &unit = order[u];
+    const WaveletLayout &layout = *layouts[unit.patch];
+    if (check) {
+      cell_passes += Cells(layout);
+      if (cell_passes > max_cell_passes) return u;
+    }
+    PatchDecoder &d = (*decoders)[unit.patch];
+    tarp_internal::CodingState &state = d.state;
+    tarp_internal::SignificanceContexts &contexts = *d.contexts;
+    const tarp_internal::PassInfo info =
+        tarp_internal::PassAt(unit.pass, plans[unit.patch].max_exponent);
+    const double threshold = std::ldexp(1.0, info.exponent);
+    if (info.refinement) {
+      // Right after this patch's significance pass of the same plane (InterleavedTarpOrder),
+      // which listed the positions to refine.
+      double *reconstruction = state.reconstruction.data();
+      const double half = 0.5 * threshold;
+      for (const uint32_t index : d.refine) {
+        const double magnitude = std::fabs(reconstruction[index]);
+        const bool up = decoder.DecodeBit(kProbabilityHalf);
+        const double refined = up ? magnitude + half : magnitude - half;
+        reconstruction[index] = reconstruction[index] < 0 ? -refined : refined;
+      }
+    } else {
+      const uint8_t *significant_now = state.significant.data();
+      DecodeSignificancePass(layout, &d, &scratch,
+                             [&](size_t index, size_t band, double probability) {
+                               const bool significant =
+                                   decoder.DecodeBit(contexts.ProbabilityInBand(
+                                       index, band, probability, significant_now));
+                               contexts.Update(significant);
+                               if (significant) {
+                                 const bool negative = decoder.DecodeBit(kProbabilityHalf);
+                                 state.reconstruction[index] = (negative ? -1.5 : 1.5) * threshold;
+                               }
+                               return significant;
+                             });
+    }
+    if (check && decoder.bytes_consumed() > present) return u;
+  }
+  return limit;
+}
+
+}  // namespace
+
 StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
     const std::vector<const WaveletLayout *> &layouts,
     const std::vector<const std::vector<double> *> &coefficients,
@@ -112,128 +312,92 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
       return InvalidArgument("EncodeInterleavedTarp: coefficients do not match the layout");
   }
   HF_ASSIGN_OR_RETURN(const std::vector<TarpUnit> order, InterleavedTarpOrder(plans, min_exponent));
-  std::vector<PatchCoder> coders = MakeCoders(layouts, plans);
-
-  // The symbols of EncodeTarp (tarp_encoder.cc), unit by unit.
+  // The symbols of EncodeTarp (tarp_encoder.cc), unit by unit, found by the decoder's scan:
+  // the same positions and probabilities, without the work no symbol reads (the rate search
+  // encodes this stream several times per cut).
+  std::vector<PatchDecoder> scans = MakeDecoders(layouts, plans, 1, nullptr);
+  PassScratch scratch;
+  int widest = 0;
+  for (size_t i = 0; i < layouts.size(); ++i) {
+    if (plans[i].passes > 0) widest = std::max(widest, layouts[i]->width);
+  }
+  scratch.p2.resize(static_cast<size_t>(widest));
+  scratch.row_significance.resize(static_cast<size_t>(widest));
   ArithmeticEncoder encoder;
   for (const TarpUnit &unit : order) {
     const WaveletLayout &layout = *layouts[unit.patch];
-    const std::vector<double> &c = *coefficients[unit.patch];
-    tarp_internal::CodingState &state = coders[unit.patch].state;
-    tarp_internal::SignificanceContexts &contexts = *coders[unit.patch].contexts;
+    const double *c = coefficients[unit.patch]->data();
+    PatchDecoder &d = scans[unit.patch];
+    tarp_internal::CodingState &state = d.state;
+    tarp_internal::SignificanceContexts &contexts = *d.contexts;
     const tarp_internal::PassInfo info =
         tarp_internal::PassAt(unit.pass, plans[unit.patch].max_exponent);
     const double threshold = std::ldexp(1.0, info.exponent);
     if (info.refinement) {
-      tarp_internal::RefinementPass(layout, info.exponent, state, [&](size_t index) {
-        const double magnitude = std::fabs(state.reconstruction[index]);
+      double *reconstruction = state.reconstruction.data();
+      const double half = 0.5 * threshold;
+      for (const uint32_t index : d.refine) {
+        const double magnitude = std::fabs(reconstruction[index]);
         const bool up = std::fabs(c[index]) >= magnitude;
-        encoder.EncodeRawBits(up, 1);
-        const double refined = up ? magnitude + 0.5 * threshold : magnitude - 0.5 * threshold;
-        state.reconstruction[index] = state.reconstruction[index] < 0 ? -refined : refined;
-      });
+        encoder.EncodeBit(up, kProbabilityHalf);  // a raw bit
+        const double refined = up ? magnitude + half : magnitude - half;
+        reconstruction[index] = reconstruction[index] < 0 ? -refined : refined;
+      }
     } else {
-      tarp_internal::SignificancePass(
-          layout, info.exponent, &state, [&](size_t index, double probability) {
-            const bool significant = std::fabs(c[index]) >= threshold;
-            encoder.EncodeBit(significant, contexts.Probability(index, probability, state));
-            contexts.Update(significant);
-            if (significant) {
-              const bool negative = c[index] < 0;
-              encoder.EncodeRawBits(negative, 1);
-              state.reconstruction[index] = (negative ? -1.5 : 1.5) * threshold;
-            }
-            return significant;
-          });
+      const uint8_t *significant_now = state.significant.data();
+      DecodeSignificancePass(layout, &d, &scratch,
+                             [&](size_t index, size_t band, double probability) {
+                               const bool significant = std::fabs(c[index]) >= threshold;
+                               encoder.EncodeBit(significant,
+                                                 contexts.ProbabilityInBand(
+                                                     index, band, probability, significant_now));
+                               contexts.Update(significant);
+                               if (significant) {
+                                 const bool negative = c[index] < 0;
+                                 encoder.EncodeBit(negative, kProbabilityHalf);  // a raw bit
+                                 state.reconstruction[index] = (negative ? -1.5 : 1.5) * threshold;
+                               }
+                               return significant;
+                             });
     }
   }
   return encoder.Finish();
 }
 
-namespace {
-
-// Decodes order[0, limit). With `check`, stops before a unit that would pass the cell-pass
-// budget and after one that made the decoder read beyond `present`; returns the number of
-// units accepted (the states then hold garbage for the patch of the first rejected unit).
-size_t DecodeUnits(const std::vector<const WaveletLayout *> &layouts,
-                   const std::vector<TarpPlan> &plans, const std::vector<TarpUnit> &order,
-                   size_t limit, const uint8_t *data, size_t size, bool check, size_t present,
-                   uint64_t max_cell_passes, std::vector<PatchCoder> *coders) {
-  ArithmeticDecoder decoder(data, size);
-  uint64_t cell_passes = 0;
-  for (size_t u = 0; u < limit; ++u) {
-    const TarpUnit &unit = order[u];
-    const WaveletLayout &layout = *layouts[unit.patch];
-    if (check) {
-      cell_passes += Cells(layout);
-      if (cell_passes > max_cell_passes) return u;
-    }
-    tarp_internal::CodingState &state = (*coders)[unit.patch].state;
-    tarp_internal::SignificanceContexts &contexts = *(*coders)[unit.patch].contexts;
-    const tarp_internal::PassInfo info =
-        tarp_internal::PassAt(unit.pass, plans[unit.patch].max_exponent);
-    const double threshold = std::ldexp(1.0, info.exponent);
-    if (info.refinement) {
-      tarp_internal::RefinementPass(layout, info.exponent, state, [&](size_t index) {
-        const double magnitude = std::fabs(state.reconstruction[index]);
-        const bool up = decoder.DecodeRawBits(1) != 0;
-        const double refined = up ? magnitude + 0.5 * threshold : magnitude - 0.5 * threshold;
-        state.reconstruction[index] = state.reconstruction[index] < 0 ? -refined : refined;
-      });
-    } else {
-      tarp_internal::SignificancePass(
-          layout, info.exponent, &state, [&](size_t index, double probability) {
-            const bool significant =
-                decoder.DecodeBit(contexts.Probability(index, probability, state));
-            contexts.Update(significant);
-            if (significant) {
-              const bool negative = decoder.DecodeRawBits(1) != 0;
-              state.reconstruction[index] = (negative ? -1.5 : 1.5) * threshold;
-            }
-            return significant;
-          });
-    }
-    if (check && decoder.bytes_consumed() > present) return u;
-  }
-  return limit;
-}
-
-}  // namespace
-
 StatusOr<InterleavedTarpDecoding> DecodeInterleavedTarp(
     const std::vector<const WaveletLayout *> &layouts, const std::vector<TarpPlan> &plans,
     int min_exponent, const uint8_t *data, size_t present, size_t declared,
-    uint64_t max_truncated_cell_passes) {
+    uint64_t max_truncated_cell_passes, int threads, std::vector<std::vector<double>> *buffers) {
   HF_RETURN_IF_ERROR(CheckLayouts(layouts, plans, "DecodeInterleavedTarp"));
+  if (buffers != nullptr && buffers->size() != plans.size())
+    return InvalidArgument("DecodeInterleavedTarp: one buffer per plan needed");
   const size_t size = std::min(present, declared);
   if (size > 0 && data == nullptr) return InvalidArgument("DecodeInterleavedTarp: no data");
   HF_ASSIGN_OR_RETURN(const std::vector<TarpUnit> order, InterleavedTarpOrder(plans, min_exponent));
 
   InterleavedTarpDecoding out;
   out.units_planned = order.size();
-  std::vector<PatchCoder> coders = MakeCoders(layouts, plans);
+  std::vector<PatchDecoder> decoders = MakeDecoders(layouts, plans, threads, buffers);
   size_t accepted = order.size();
   if (present < declared) {
     accepted = DecodeUnits(layouts, plans, order, order.size(), data, size, true, present,
-                           max_truncated_cell_passes, &coders);
+                           max_truncated_cell_passes, &decoders);
     if (accepted < order.size()) {
       // The first rejected unit changed its patch: decode the accepted prefix again.
-      coders = MakeCoders(layouts, plans);
-      DecodeUnits(layouts, plans, order, accepted, data, size, false, 0, 0, &coders);
+      decoders = MakeDecoders(layouts, plans, threads, nullptr);
+      DecodeUnits(layouts, plans, order, accepted, data, size, false, 0, 0, &decoders);
     }
   } else {
-    DecodeUnits(layouts, plans, order, order.size(), data, size, false, 0, 0, &coders);
+    DecodeUnits(layouts, plans, order, order.size(), data, size, false, 0, 0, &decoders);
   }
   out.units_decoded = accepted;
   out.passes.assign(plans.size(), 0);
   for (size_t u = 0; u < accepted; ++u) ++out.passes[order[u].patch];
   out.coefficients.resize(plans.size());
   for (size_t i = 0; i < plans.size(); ++i) {
-    if (out.passes[i] > 0) {
-      out.coefficients[i] = std::move(coders[i].state.reconstruction);
-    } else {
-      out.coefficients[i].assign(Cells(*layouts[i]), 0.0);
-    }
+    out.coefficients[i] = std::move(decoders[i].state.reconstruction);
+    // Decoded nothing (no passes, or cut before the first): zeros.
+    if (out.passes[i] == 0) std::fill(out.coefficients[i].begin(), out.coefficients[i].end(), 0.0);
   }
   return out;
 }

@@ -64,11 +64,15 @@ struct InterleavedTarpDecoding {
 // present >= declared every unit is decoded (zeros are read past `declared`). Otherwise units
 // are decoded in order while the decoder has read at most `present` bytes and the cell passes
 // decoded (TarpCellPasses of the units so far) stay within `max_truncated_cell_passes`.
-// Corrupt data decodes to bounded garbage (|c| < 2^(e_max + 1)).
+// Corrupt data decodes to bounded garbage (|c| < 2^(e_max + 1)). The entropy decoding is
+// sequential (one stream); the patches' states are set up on up to `threads` threads (<= 0:
+// all cores). The result does not depend on `threads`. `buffers` (optional, one per plan):
+// vectors whose memory the coefficients are decoded into (moved from; any contents).
 StatusOr<InterleavedTarpDecoding> DecodeInterleavedTarp(
     const std::vector<const WaveletLayout *> &layouts, const std::vector<TarpPlan> &plans,
     int min_exponent, const uint8_t *data, size_t present, size_t declared,
-    uint64_t max_truncated_cell_passes);
+    uint64_t max_truncated_cell_passes, int threads = 1,
+    std::vector<std::vector<double>> *buffers = nullptr);
 
 }  // namespace hf
 

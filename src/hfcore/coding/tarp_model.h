@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "hfcore/coding/bit_model.h"
 #include "hfcore/coding/tarp_encoder.h"
 #include "hfcore/coding/wavelet.h"
 #include "hfcore/status.h"
@@ -117,6 +118,8 @@ class SignificanceContexts {
   static constexpr int kBins = 13;
   static constexpr uint32_t kPriorWeight = 6;
   static constexpr uint32_t kCountLimit = 512;
+  static_assert(uint64_t{kCountLimit} * kProbabilityOne + 65536 * kPriorWeight < (uint64_t{1} << 26),
+                "CountProbability()'s reciprocals are exact for numerators below 2^26");
 
   explicit SignificanceContexts(const WaveletLayout &layout)
       : parent_(layout.coefficient_mask.size(), -1),
@@ -145,16 +148,30 @@ class SignificanceContexts {
   }
 
   uint32_t Probability(size_t index, double tarp_probability, const CodingState &state) {
+    return ProbabilityInBand(index, band_of_[index], tarp_probability, state.significant.data());
+  }
+  // The same for a position known to lie in subband `band` (= layout.subband_index[index]).
+  uint32_t ProbabilityInBand(size_t index, size_t band, double tarp_probability,
+                             const uint8_t *significant) {
     int bin = 0;
     while (bin < kBins - 1 && tarp_probability >= BinEdge(bin)) ++bin;
     const int parent = parent_[index];
-    const int parent_significant = parent >= 0 && state.significant[parent] ? 1 : 0;
-    current_ = (static_cast<size_t>(band_of_[index]) * 2 + parent_significant) * kBins + bin;
+    const int parent_significant = parent >= 0 && significant[parent] ? 1 : 0;
+    current_ = (band * 2 + parent_significant) * kBins + bin;
     const Counts &c = counts_[current_];
-    const uint64_t numerator = static_cast<uint64_t>(c.ones) * kProbabilityOne +
-                               static_cast<uint64_t>(BinPrior(bin)) * kPriorWeight;
-    return ClampProbability(static_cast<uint32_t>(numerator / (c.zeros + c.ones + kPriorWeight)));
+    return CountProbability(c.zeros, c.ones, bin);
   }
+
+  // The model's probability for counts with zeros + ones < kCountLimit in bin `bin`:
+  // ClampProbability((ones * 2^16 + prior * kPriorWeight) / (zeros + ones + kPriorWeight)),
+  // the division done as a multiplication by the reciprocal (exact: Reciprocals(); tests check
+  // every count pair).
+  static uint32_t CountProbability(uint32_t zeros, uint32_t ones, int bin) {
+    const uint64_t numerator = uint64_t{ones} * kProbabilityOne + BinPrior(bin) * kPriorWeight;
+    const uint64_t reciprocal = Reciprocals()[zeros + ones + kPriorWeight];
+    return ClampProbability(static_cast<uint32_t>((numerator * reciprocal) >> kReciprocalShift));
+  }
+  static uint32_t Prior(int bin) { return BinPrior(bin); }
 
   void Update(bool significant) {
     Counts &c = counts_[current_];
@@ -173,6 +190,25 @@ class SignificanceContexts {
   struct Counts {
     uint32_t zeros = 0, ones = 0;
   };
+  // floor(n / d) = (n * ceil(2^40 / d)) >> 40 for every n < 2^26 and d < 2^10: with
+  // m = ceil(2^40 / d) = (2^40 + e) / d, 0 <= e < d, the error n * e / (d * 2^40) stays below
+  // 1 / d, so the quotient's integer part is exact. Denominators: zeros + ones + kPriorWeight,
+  // from kPriorWeight = 6 (so n * m < 2^26 * 2^38 fits in 64 bits) to below kCountLimit +
+  // kPriorWeight.
+  static constexpr int kReciprocalShift = 40;
+  static constexpr uint32_t kDenominators = kCountLimit + kPriorWeight;
+  static_assert(kDenominators <= 1024, "the reciprocals are exact for denominators below 2^10");
+  struct ReciprocalTable {
+    uint64_t value[kDenominators] = {};
+    constexpr ReciprocalTable() {
+      for (uint32_t d = 1; d < kDenominators; ++d)
+        value[d] = ((uint64_t{1} << kReciprocalShift) + d - 1) / d;
+    }
+  };
+  static const uint64_t *Reciprocals() {
+    static constexpr ReciprocalTable kTable;
+    return kTable.value;
+  }
   // Upper edges of the bins of tarp's estimate, and each bin's starting probability (2^-16).
   static double BinEdge(int bin) {
     static constexpr double kEdges[kBins - 1] = {0.003, 0.007, 0.015, 0.03, 0.05, 0.08,

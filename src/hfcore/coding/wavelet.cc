@@ -147,10 +147,19 @@ void ForEachLine(std::vector<T> *grid, int stride, int width, int height, bool r
   const int lines = rows ? height : width;
   const int n = rows ? width : height;
   const size_t step = rows ? 1 : static_cast<size_t>(stride);
-  std::vector<T> in(n), out(n);
-  std::vector<uint8_t> line_mask(mask != nullptr ? n : 0);
+  // line_op reads `in` after it has begun writing `out`: `in` is always a copy. A row is
+  // contiguous, so its mask is read and its output written in place; a column is gathered
+  // and scattered.
+  std::vector<T> in(n), out(rows ? 0 : n);
+  std::vector<uint8_t> line_mask(mask != nullptr && !rows ? n : 0);
   for (int l = 0; l < lines; ++l) {
     const size_t first = rows ? static_cast<size_t>(l) * stride : static_cast<size_t>(l);
+    if (rows) {
+      T *line = grid->data() + first;
+      std::copy(line, line + n, in.data());
+      line_op(in.data(), mask != nullptr ? mask->data() + first : nullptr, n, line);
+      continue;
+    }
     for (int i = 0; i < n; ++i) in[i] = (*grid)[first + i * step];
     if (mask != nullptr) {
       for (int i = 0; i < n; ++i) line_mask[i] = (*mask)[first + i * step];
