@@ -138,6 +138,33 @@ TEST(Metrics, RawPointSamplingIncludesRoughness) {
   EXPECT_LT(raw_points.e_rms, 0.001);
 }
 
+TEST(Metrics, SampledOnceMeasuresTheSame) {
+  // An encoder measures many candidates against one original: its samples, made once, must
+  // give RmsSurfaceDistance's value exactly, for both samplings and with a stride.
+  const PointList noisy = hftest::SamplePlane(1.0, 0.01, 0.001).points;
+  const PointList shifted = Shifted(noisy, Vec3(0, 0, 0.002));
+  const hf::MlsSurface from(noisy), to(shifted);
+  for (hf::MlsSampling sampling : {hf::MlsSampling::kSurfaceSamples, hf::MlsSampling::kRawPoints}) {
+    for (size_t max_samples : {size_t(0), size_t(1000)}) {
+      size_t failures_direct = 7, failures_sampled = 7;
+      const double direct =
+          hf::RmsSurfaceDistance(from, to, sampling, 2, &failures_direct, max_samples);
+      const hf::SurfaceSampleSet samples = hf::SampleSurface(from, sampling, 1, max_samples);
+      if (max_samples == 0) {
+        EXPECT_EQ(samples.samples.size(), noisy.size());
+      } else {
+        EXPECT_LE(samples.samples.size(), max_samples);
+        EXPECT_GT(samples.samples.size(), max_samples / 2);
+      }
+      const double sampled = hf::RmsSampleDistance(samples, to, 2, &failures_sampled);
+      EXPECT_EQ(direct, sampled);  // bit for bit
+      EXPECT_EQ(failures_direct, failures_sampled);
+      EXPECT_GT(sampled, 0.5 * 0.002);
+    }
+  }
+  EXPECT_EQ(hf::RmsSampleDistance(hf::SurfaceSampleSet(), to, 1), 0.0);
+}
+
 TEST(Metrics, GivenNormalsAreUsedForD2) {
   const double spacing = 0.01, shift = 0.2 * spacing;
   const PointList plane = hftest::SamplePlane(1.0, spacing, 0.0).points;

@@ -199,6 +199,47 @@ TEST(HeightFields, SameResultForOneAndTwoThreads) {
   EXPECT_EQ(hf::ReconstructPoints(one.patches), hf::ReconstructPoints(two.patches));
 }
 
+TEST(HeightFields, SharedSurfaceAnalysisGivesTheSameResult) {
+  // The grid-density search builds at several sampling scales on one analysis (MLS surface,
+  // graph, oriented normals): each build must equal the one that computes its own.
+  const auto s = hftest::SampleTorus(1.0, 0.4, 0.04);
+  hf::HeightFieldOptions options;
+  options.threads = 2;
+  auto analysis = hf::AnalyzeSurface(s.points, nullptr, options);
+  ASSERT_TRUE(analysis.ok()) << analysis.status().message();
+  ASSERT_EQ(analysis.value()->stages.size(), 4u);  // mls, neighbours, normals, orientation
+  for (double scale : {1.0, 0.5}) {
+    hf::HeightFieldOptions own = options;
+    own.parameterization.sampling_scale = scale;
+    hf::HeightFieldOptions shared = own;
+    shared.analysis = analysis.value().get();
+    int stages_called = 0;
+    shared.on_stage = [&](const hf::StageTiming &) { ++stages_called; };
+    const hf::HeightFieldResult a = BuildOrFail(s.points, nullptr, own);
+    const hf::HeightFieldResult b = BuildOrFail(s.points, nullptr, shared);
+    // The shared stages are reported (their time, once) but not run again.
+    EXPECT_EQ(b.report.stages.size(), a.report.stages.size());
+    EXPECT_EQ(stages_called, static_cast<int>(a.report.stages.size()) - 4);
+    EXPECT_EQ(a.report.normals_estimated, b.report.normals_estimated);
+    ASSERT_EQ(a.patches.patches.size(), b.patches.patches.size()) << "scale " << scale;
+    for (size_t k = 0; k < a.patches.patches.size(); ++k) {
+      EXPECT_EQ(a.patches.patches[k].mask, b.patches.patches[k].mask);
+      EXPECT_EQ(a.patches.patches[k].heights, b.patches.patches[k].heights);  // bit for bit
+    }
+  }
+  // An analysis of other points, or made for given normals, is refused.
+  const PointList other = s.points;
+  hf::HeightFieldOptions wrong = options;
+  wrong.analysis = analysis.value().get();
+  const auto mismatched = hf::BuildHeightFields(other, nullptr, wrong);
+  ASSERT_FALSE(mismatched.ok());
+  EXPECT_NE(mismatched.status().message().find("surface analysis"), std::string::npos);
+  const auto with_normals = hf::BuildHeightFields(s.points, &s.normals, wrong);
+  EXPECT_FALSE(with_normals.ok());
+  // AnalyzeSurface checks its input like BuildHeightFields.
+  EXPECT_FALSE(hf::AnalyzeSurface(PointList(), nullptr, options).ok());
+}
+
 TEST(HeightFields, AdjustedFramesAreResampledAsGiven) {
   // The coder quantizes frames: emulate it by rounding origin, axes and cell size.
   const auto s = hftest::SampleSphere(1.0, 0.04);

@@ -8,6 +8,7 @@ add_library(hfdraco STATIC
   las_reader.cc
   point_conversion.cc
   heightfield_encoder.cc
+  encode_progress.cc
   heightfield_point_cloud_encoder.cc
   heightfield_point_cloud_decoder.cc
   heightfield_attributes_encoder.cc

@@ -5,9 +5,12 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
+#include <mutex>
 
 #include "draco/compression/config/encoder_options.h"
 #include "draco/metadata/geometry_metadata.h"
+#include "draco_ext/encode_progress.h"
 #include "draco_ext/heightfield_point_cloud_encoder.h"
 #include "draco_ext/point_conversion.h"
 #include "draco_ext/status_convert.h"
@@ -170,6 +173,7 @@ struct EncoderInput {
   // The reference surface (input faces) for QualityMetric::kPoints; null without faces. Held
   // by pointer so that codec.geometry.reference_mesh stays valid when this struct moves.
   std::shared_ptr<const hf::TriangleMeshDistance> mesh;
+  EncodeProgressTracker *progress = nullptr;  // options.progress, fed by the encode; not owned
 };
 
 // The faces of `options.reference_mesh`, else of `input` if it is a mesh, as a distance
@@ -346,19 +350,21 @@ struct QualityFigures {
 class QualityMeter {
  public:
   QualityMeter(const hf::PointList &original, const hf::TriangleMeshDistance *mesh, int threads)
-      : mls_(hf::MetricsOptions().mls), original_(original, mls_), mesh_(mesh), threads_(threads) {}
+      : mls_(hf::MetricsOptions().mls),
+        original_(original, mls_),
+        mesh_(mesh),
+        threads_(threads) {}
   // Only the figures asked for are measured (the others are left -1): each is two surface
   // distances on the subsamples, most of an encode's time (bunny at 2 bpp: two thirds with
   // both figures for every grid candidate).
   QualityFigures Measure(const hf::PointList &decoded, bool want_mls = true,
                          bool want_points = true) const {
-    constexpr size_t kSamples = 40000;  // per direction; an estimate of the full count
     QualityFigures f{-1.0, -1.0};
     const hf::MlsSurface decoded_surface(decoded, mls_);
     double reverse = -1;  // d(S, S^) of the original's surface samples, shared
     if (want_mls || (want_points && mesh_ == nullptr))
-      reverse = hf::RmsSurfaceDistance(original_, decoded_surface, hf::MlsSampling::kSurfaceSamples,
-                                       threads_, nullptr, kSamples);
+      reverse = hf::RmsSampleDistance(OriginalSamples(hf::MlsSampling::kSurfaceSamples),
+                                      decoded_surface, threads_);
     if (want_mls) {
       const double forward_mls = hf::RmsSurfaceDistance(
           decoded_surface, original_, hf::MlsSampling::kSurfaceSamples, threads_, nullptr, kSamples);
@@ -374,17 +380,30 @@ class QualityMeter {
     // e_mesh_sym: the vertices lie on the mesh, so they are measured themselves.
     const double forward_mesh =
         hf::MeasurePointsToMesh(*mesh_, decoded, threads_, nullptr, kSamples).rms;
-    const double reverse_vertices = hf::RmsSurfaceDistance(
-        original_, decoded_surface, hf::MlsSampling::kRawPoints, threads_, nullptr, kSamples);
+    const double reverse_vertices =
+        hf::RmsSampleDistance(OriginalSamples(hf::MlsSampling::kRawPoints), decoded_surface,
+                              threads_);
     f.points = std::max(forward_mesh, reverse_vertices);
     return f;
   }
 
  private:
+  static constexpr size_t kSamples = 40000;  // per direction; an estimate of the full count
   hf::MlsOptions mls_;
   hf::MlsSurface original_;
   const hf::TriangleMeshDistance *mesh_;
   int threads_;
+  // The original's side of each distance is the same for every candidate: sampled once, when
+  // first needed.
+  const hf::SurfaceSampleSet &OriginalSamples(hf::MlsSampling sampling) const {
+    const int k = sampling == hf::MlsSampling::kSurfaceSamples ? 0 : 1;
+    std::call_once(sampled_[k], [&] {
+      samples_[k] = hf::SampleSurface(original_, sampling, threads_, kSamples);
+    });
+    return samples_[k];
+  }
+  mutable std::once_flag sampled_[2];
+  mutable hf::SurfaceSampleSet samples_[2];
 };
 
 // -psnr: the quality target is measured (not modelled) in the chosen metric: candidates cut
@@ -424,7 +443,8 @@ draco::StatusOr<QualitySearchResult> SearchForQuality(const hf::PreparedHeightFi
     hf::PositionSection section = std::move(section_or).value();
     size_t consumed = 0;
     auto points_or = hf::DecodePositionSection(geometry, section.bytes.data(),
-                                               section.bytes.size(), &consumed);
+                                               section.bytes.size(), &consumed, nullptr,
+                                               options.threads);
     if (!points_or.ok()) return ToDracoStatus(points_or.status());
     const QualityFigures figures = meter.Measure(points_or.value());
     const double e = points_metric ? figures.points : figures.mls;
@@ -555,6 +575,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
                                             in.codec);
   if (!prepared_or.ok()) return ToDracoStatus(prepared_or.status());
   const hf::PreparedHeightField full = std::move(prepared_or).value();
+  if (in.progress) in.progress->StageDone("coding");
   if (options.log) {
     char line[160];
     std::snprintf(line, sizeof(line), "  %-18s %8.2f s\n  %-18s %8.2f s\n  %-18s %8.2f s",
@@ -580,7 +601,8 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   auto use_patches = [&](const hf::PreparedHeightField *p) -> draco::Status {
     prepared = p;
     auto geometry_or = hf::ParseGeometrySection(p->geometry_section.data(),
-                                                p->geometry_section.size(), &consumed);
+                                                p->geometry_section.size(), &consumed,
+                                                options.threads);
     if (!geometry_or.ok()) return ToDracoStatus(geometry_or.status());
     geometry = std::move(geometry_or).value();
     resampled = hf::ReconstructPoints(p->patches, &patch_of_point);
@@ -605,6 +627,12 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   // One cut of the wavelet streams for the patches and layer in use, in what the rest of the
   // file leaves of the budget. A quality target is searched once (on all patches); the
   // layer only adds points the patches miss.
+  struct AllocationMemo {
+    const hf::PreparedHeightField *prepared;
+    double budget;
+    hf::PositionSection section;
+  };
+  std::vector<AllocationMemo> allocations;  // of the fields in use (each assigned once)
   auto cut = [&]() -> draco::Status {
     geometry_bytes = prepared->geometry_section;
     geometry_bytes.insert(geometry_bytes.end(), layer.section.begin(), layer.section.end());
@@ -645,11 +673,22 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       target.value = std::floor(std::max(0.0, file_bytes - overhead_bytes));
       position_budget = target.value;
     }
-    auto section_or = hf::AllocatePositions(*prepared, target);
-    if (!section_or.ok()) return ToDracoStatus(section_or.status());
-    section = std::move(section_or).value();
+    // The trials return to cuts made before (the patches without a layer, in the same
+    // budget): their sections are remembered, as the allocation is the cut's costliest part.
+    const AllocationMemo *memo = nullptr;
+    for (const AllocationMemo &m : allocations)
+      if (m.prepared == prepared && m.budget == target.value) memo = &m;
+    if (memo != nullptr) {
+      section = memo->section;
+    } else {
+      auto section_or = hf::AllocatePositions(*prepared, target);
+      if (!section_or.ok()) return ToDracoStatus(section_or.status());
+      section = std::move(section_or).value();
+      allocations.push_back({prepared, target.value, section});
+    }
     auto decoded_or = hf::DecodePositionSection(&geometry, section.bytes.data(),
-                                                section.bytes.size(), &consumed);
+                                                section.bytes.size(), &consumed, nullptr,
+                                                options.threads);
     if (!decoded_or.ok()) return ToDracoStatus(decoded_or.status());
     decoded_points = std::move(decoded_or).value();
     return draco::OkStatus();
@@ -865,6 +904,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       }
     }
   }
+  if (in.progress) in.progress->StageDone("trials");
   decoded_points.insert(decoded_points.end(), layer.decoded.begin(), layer.decoded.end());
   draco::PointCloud &decoded = *decoded_cloud;
   draco::PointAttribute *pos =
@@ -933,10 +973,25 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   // A given scale, or a quality target: one encode. Else the grid density is searched below.
   const double target_bpp = TargetBitsPerPoint(options, in.input_points);
   const bool rate_target = options.target_psnr <= 0 && !options.all_bitplanes;
+  // Progress: one encode, or a search of typically 3 to 5 grid densities (4 expected).
+  const bool searched = options.sampling_scale <= 0 && rate_target;
+  EncodeProgressTracker progress(options.progress, searched ? 4 : 1, searched);
+  progress.Attach(&in.codec.geometry.on_stage);
+  in.progress = &progress;
   if (options.sampling_scale > 0 || !rate_target) {
     SetSamplingScale(options.sampling_scale > 0 ? options.sampling_scale : 1.0, options, &in.codec);
-    return EncodeWithInput(input, in, options, out, &rep, nullptr, nullptr);
+    progress.BeginCandidate(in.codec.geometry.parameterization.sampling_scale);
+    DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, out, &rep, nullptr, nullptr));
+    progress.Finish();
+    return draco::OkStatus();
   }
+  // The points' MLS surface, neighbour graph and oriented normals do not depend on the grid:
+  // made once for every candidate (dragon at 2 bpp: 1.3 s of each candidate's 4.5 s).
+  auto analysis_or = hf::AnalyzeSurface(in.points, in.normals.empty() ? nullptr : &in.normals,
+                                        in.codec.geometry);
+  if (!analysis_or.ok()) return ToDracoStatus(analysis_or.status());
+  const std::unique_ptr<hf::SurfaceAnalysis> analysis = std::move(analysis_or).value();
+  in.codec.geometry.analysis = analysis.get();
   const QualityMeter meter(in.points, in.mesh.get(), options.threads);
   const bool points_metric =
       options.quality_metric == HeightFieldEncoderOptions::QualityMetric::kPoints;
@@ -962,6 +1017,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
       if (c->scale == scale) return c.get();
     auto c = std::make_unique<Candidate>();
     c->scale = scale;
+    progress.BeginCandidate(scale);
     SetSamplingScale(scale, options, &in.codec);
     hf::PointList &decoded = c->decoded;
     DRACO_RETURN_IF_ERROR(
@@ -975,6 +1031,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
           static_cast<double>(c->report.output_points);
     }
     // The figure the search compares; the other one is measured for the winner only.
+    progress.Measuring();
     c->figures = meter.Measure(decoded, !points_metric, points_metric);
     c->error = points_metric ? c->figures.points : c->figures.mls;
     if (options.log) {
@@ -1058,6 +1115,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   rep.scales_tried = tried.size();
   // A target missed everywhere: the search ended at the smallest file it found.
   if (!rep.target_met) rep.smallest_reachable_bytes = best->bytes.size();
+  progress.Finish();
   return draco::OkStatus();
 }
 

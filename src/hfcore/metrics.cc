@@ -96,30 +96,45 @@ Direction MeasureNearest(const PointList &from, const PointList &to, const KdTre
 
 }  // namespace
 
-double RmsSurfaceDistance(const MlsSurface &from, const MlsSurface &to, MlsSampling sampling,
-                          int threads, size_t *failures, size_t max_samples) {
-  if (failures) *failures = 0;
+SurfaceSampleSet SampleSurface(const MlsSurface &from, MlsSampling sampling, int threads,
+                               size_t max_samples) {
+  SurfaceSampleSet set;
   const PointList &points = from.points();
-  const PointList &targets = to.points();
-  if (points.empty() || targets.empty()) return 0.0;
+  if (points.empty()) return set;
   const size_t stride =
       max_samples == 0 ? 1 : std::max<size_t>(1, (points.size() + max_samples - 1) / max_samples);
   const size_t samples = (points.size() + stride - 1) / stride;
+  set.samples.resize(samples);
+  set.own_failed.assign(samples, 0);
+  ParallelForRange(samples, threads, kGrain, [&](size_t begin, size_t end) {
+    for (size_t s = begin; s < end; ++s) {
+      const Vec3 &p = points[s * stride];
+      set.samples[s] = p;
+      if (sampling == MlsSampling::kSurfaceSamples) {
+        const MlsProjection own = from.Project(p);
+        if (own.ok) {
+          set.samples[s] = own.point;
+        } else {
+          set.own_failed[s] = 1;  // the raw point stands in for the sample
+        }
+      }
+    }
+  });
+  return set;
+}
+
+double RmsSampleDistance(const SurfaceSampleSet &from, const MlsSurface &to, int threads,
+                         size_t *failures) {
+  if (failures) *failures = 0;
+  const PointList &targets = to.points();
+  const size_t samples = from.samples.size();
+  if (samples == 0 || targets.empty()) return 0.0;
   std::vector<double> sq(samples);
   std::vector<uint8_t> failed(samples, 0);
   ParallelForRange(samples, threads, kGrain, [&](size_t begin, size_t end) {
     for (size_t s = begin; s < end; ++s) {
-      const size_t i = s * stride;
-      Vec3 sample = points[i];
-      bool ok = true;
-      if (sampling == MlsSampling::kSurfaceSamples) {
-        const MlsProjection own = from.Project(points[i]);
-        if (own.ok) {
-          sample = own.point;
-        } else {
-          ok = false;  // the raw point stands in for the sample
-        }
-      }
+      const Vec3 &sample = from.samples[s];
+      bool ok = !from.own_failed[s];
       const MlsProjection projection = to.Project(sample);
       if (projection.ok) {
         sq[s] = (sample - projection.point).squaredNorm();
@@ -147,6 +162,14 @@ double RmsSurfaceDistance(const MlsSurface &from, const MlsSurface &to, MlsSampl
   }
   if (failures) *failures = failed_count;
   return std::sqrt(sum / static_cast<double>(samples));
+}
+
+double RmsSurfaceDistance(const MlsSurface &from, const MlsSurface &to, MlsSampling sampling,
+                          int threads, size_t *failures, size_t max_samples) {
+  if (failures) *failures = 0;
+  if (from.points().empty() || to.points().empty()) return 0.0;
+  return RmsSampleDistance(SampleSurface(from, sampling, threads, max_samples), to, threads,
+                           failures);
 }
 
 StatusOr<GeometryErrors> ComputeGeometryErrors(const PointList &original, const PointList &decoded,

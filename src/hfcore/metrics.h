@@ -103,6 +103,19 @@ StatusOr<GeometryErrors> ComputeGeometryErrors(const PointList &original, const 
 double RmsSurfaceDistance(const MlsSurface &from, const MlsSurface &to, MlsSampling sampling,
                           int threads, size_t *failures = nullptr, size_t max_samples = 0);
 
+// The samples of `from` that RmsSurfaceDistance measures, made once for a set that is
+// measured against many others (an encoder's candidates). `own_failed` marks raw points that
+// stand in for a failed projection onto `from`.
+struct SurfaceSampleSet {
+  PointList samples;
+  std::vector<uint8_t> own_failed;
+};
+SurfaceSampleSet SampleSurface(const MlsSurface &from, MlsSampling sampling, int threads,
+                               size_t max_samples = 0);
+// RmsSurfaceDistance of samples made by SampleSurface: the same value.
+double RmsSampleDistance(const SurfaceSampleSet &from, const MlsSurface &to, int threads,
+                         size_t *failures = nullptr);
+
 }  // namespace hf
 
 #endif  // HFCORE_METRICS_H_

@@ -78,39 +78,43 @@ Status CheckInput(const PointList &points, const PointList *normals, size_t min_
   return Status::Ok();
 }
 
+int GraphNeighbours(const HeightFieldOptions &options, bool orient) {
+  return std::max({options.normal_neighbours - 1, orient ? options.orientation.neighbours : 0,
+                   options.partition.boundary_neighbours});
+}
+
 }  // namespace
 
-StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const PointList *normals,
-                                              const HeightFieldOptions &options) {
-  const Clock::time_point t_total = Clock::now();
+StatusOr<std::unique_ptr<SurfaceAnalysis>> AnalyzeSurface(const PointList &points,
+                                                          const PointList *normals,
+                                                          const HeightFieldOptions &options) {
   if (options.normal_neighbours < 3) {
     return InvalidArgument("height-field builder: normal_neighbours must be at least 3");
   }
   HF_RETURN_IF_ERROR(
       CheckInput(points, normals, static_cast<size_t>(std::max(4, options.mls.min_neighbours))));
   const int threads = ResolveThreadCount(options.threads);
-  HeightFieldResult result;
-  HeightFieldReport &report = result.report;
-  report.input_points = points.size();
-  report.bbox_diagonal = ComputeBoundingBox(points).diagonal();
-  StageClock clock(options, &report);
+  auto analysis = std::make_unique<SurfaceAnalysis>();
+  analysis->points = &points;
+  HeightFieldReport stage_report;
+  StageClock clock(options, &stage_report);
 
   // MLS surface of all input points; its k-d tree serves the neighbour graph too.
   MlsOptions mls_options = options.mls;
   mls_options.threads = threads;
-  const MlsSurface surface(points, mls_options);
+  analysis->surface = std::make_unique<MlsSurface>(points, mls_options);
+  const MlsSurface &surface = *analysis->surface;
   clock.Done("mls");
 
   const bool estimate = normals == nullptr;
   const bool orient = estimate || options.reorient_input_normals;
-  report.normals_estimated = estimate;
-  const int graph_k =
-      std::max({options.normal_neighbours - 1, orient ? options.orientation.neighbours : 0,
-                options.partition.boundary_neighbours});
-  const KnnGraph graph = BuildKnnGraph(points, surface.tree(), graph_k, threads);
+  analysis->normals_estimated = estimate;
+  analysis->graph = BuildKnnGraph(points, surface.tree(), GraphNeighbours(options, orient), threads);
+  const KnnGraph &graph = analysis->graph;
   clock.Done("neighbours");
 
-  PointList oriented(points.size());
+  PointList &oriented = analysis->oriented;
+  oriented.resize(points.size());
   if (estimate) {
     ParallelForRange(points.size(), threads, 2048, [&](size_t begin, size_t end) {
       std::vector<Neighbour> nb;
@@ -132,9 +136,42 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
   if (orient) {
     OrientationOptions orientation = options.orientation;
     orientation.threads = threads;
-    HF_RETURN_IF_ERROR(OrientNormals(points, graph, orientation, &oriented, &report.orientation));
+    HF_RETURN_IF_ERROR(
+        OrientNormals(points, graph, orientation, &oriented, &analysis->orientation));
   }
   clock.Done("orientation");
+  analysis->stages = std::move(stage_report.stages);
+  return analysis;
+}
+
+StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const PointList *normals,
+                                              const HeightFieldOptions &options) {
+  const Clock::time_point t_total = Clock::now();
+  std::unique_ptr<SurfaceAnalysis> own_analysis;
+  const SurfaceAnalysis *analysis = options.analysis;
+  if (analysis == nullptr) {
+    HF_ASSIGN_OR_RETURN(own_analysis, AnalyzeSurface(points, normals, options));
+    analysis = own_analysis.get();
+  } else if (analysis->points != &points || analysis->surface == nullptr ||
+             analysis->normals_estimated != (normals == nullptr) ||
+             analysis->graph.k != GraphNeighbours(options, analysis->normals_estimated ||
+                                                               options.reorient_input_normals)) {
+    return InvalidArgument(
+        "height-field builder: the surface analysis was made from other points or options");
+  }
+  const int threads = ResolveThreadCount(options.threads);
+  HeightFieldResult result;
+  HeightFieldReport &report = result.report;
+  report.input_points = points.size();
+  report.bbox_diagonal = ComputeBoundingBox(points).diagonal();
+  report.normals_estimated = analysis->normals_estimated;
+  report.orientation = analysis->orientation;
+  report.stages = analysis->stages;  // their time, once, whether made here or by the caller
+  StageClock clock(options, &report);
+  const MlsSurface &surface = *analysis->surface;
+  const KnnGraph &graph = analysis->graph;
+  const PointList &oriented = analysis->oriented;
+  const int graph_k = graph.k;
 
   PartitionOptions partition_options = options.partition;
   partition_options.threads = threads;
@@ -250,13 +287,30 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
     }
     next_patch_number += clusters;
     if (timed) clock.Done("parameterization");
+    // Patches resample independently: small ones side by side, one thread each (a patch of a
+    // few hundred cells leaves a thread idle when split by cells), large ones one at a time
+    // with every thread on their cells. Either way each cell's result is the same.
+    constexpr size_t kLargePatchCells = 16384;
+    std::vector<StatusOr<ResampledGrid>> grids(
+        clusters, StatusOr<ResampledGrid>(InternalError("height-field builder: not resampled")));
+    auto resample = [&](size_t c, int cell_threads) {
+      grids[c] = ResamplePatch(frames[c], masks[c], surface, points, oriented,
+                               cluster_set[c].points, params[c].density, report.bbox_diagonal,
+                               options.resampling, cell_threads, options.reference_mesh);
+    };
+    std::vector<size_t> small;
+    for (size_t c = 0; c < clusters; ++c) {
+      if (masks[c].size() >= kLargePatchCells)
+        resample(c, threads);
+      else
+        small.push_back(c);
+    }
+    ParallelForRange(small.size(), threads, 1, [&](size_t begin, size_t end) {
+      for (size_t k = begin; k < end; ++k) resample(small[k], 1);
+    });
     for (size_t c = 0; c < clusters; ++c) {
       const Cluster &cluster = cluster_set[c];
-      HF_ASSIGN_OR_RETURN(
-          ResampledGrid grid,
-          ResamplePatch(frames[c], masks[c], surface, points, oriented, cluster.points,
-                        params[c].density, report.bbox_diagonal, options.resampling, threads,
-                        options.reference_mesh));
+      HF_ASSIGN_OR_RETURN(ResampledGrid grid, std::move(grids[c]));
       report.resampling.Add(grid.counts);
       PatchReport pr;
       pr.source_points = static_cast<uint32_t>(cluster.points.size());

@@ -10,9 +10,11 @@
 #define HFCORE_GEOMETRY_HEIGHT_FIELD_BUILDER_H_
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "hfcore/geometry/knn_graph.h"
 #include "hfcore/geometry/mls.h"
 #include "hfcore/geometry/orientation.h"
 #include "hfcore/geometry/parameterization.h"
@@ -29,6 +31,8 @@ struct StageTiming {
                       // "parameterization", "resampling"
   double seconds = 0.0;
 };
+
+struct SurfaceAnalysis;
 
 struct HeightFieldOptions {
   // k of the PCA normal estimate (the point itself included), when normals are not given.
@@ -66,6 +70,10 @@ struct HeightFieldOptions {
   std::function<PatchFrame(size_t patch, const PatchFrame &frame)> adjust_frame;
   // Called after every stage (progress reporting).
   std::function<void(const StageTiming &)> on_stage;
+  // The MLS surface, neighbour graph and oriented normals of these very points, made by
+  // AnalyzeSurface with the same mls, normal and orientation options, or null (computed here).
+  // A caller that builds at several sampling scales computes them once. Must outlive the call.
+  const SurfaceAnalysis *analysis = nullptr;
 };
 
 struct PatchReport {
@@ -105,6 +113,23 @@ struct HeightFieldResult {
   // the patch made from it, if any).
   std::vector<uint32_t> cluster_of_point;
 };
+
+// The stages that depend on the points alone, not on the grid (sampling scale, partition):
+// the MLS surface, the k-nn graph, the normals (estimated or given) and their orientation.
+struct SurfaceAnalysis {
+  const PointList *points = nullptr;  // what it was made from (checked on use)
+  std::unique_ptr<MlsSurface> surface;
+  KnnGraph graph;
+  PointList oriented;  // unit normals, oriented
+  bool normals_estimated = false;
+  OrientationStats orientation;
+  std::vector<StageTiming> stages;  // mls, neighbours, normals, orientation
+};
+
+// Validates the input as BuildHeightFields does (same errors), then runs those stages.
+StatusOr<std::unique_ptr<SurfaceAnalysis>> AnalyzeSurface(const PointList &points,
+                                                          const PointList *normals,
+                                                          const HeightFieldOptions &options);
 
 // `normals` may be null (estimated) or one finite non-zero vector per point (normalized here).
 // Errors: empty input, non-finite coordinates, all points coincident or collinear, too few

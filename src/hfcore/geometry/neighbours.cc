@@ -42,8 +42,13 @@ void KdTree<DIM>::Knn(const Point &q, size_t k, std::vector<Neighbour> *out) con
   out->clear();
   k = std::min(k, points_.size());
   if (k == 0) return;
-  std::vector<uint32_t> idx(k);
-  std::vector<double> d2(k);
+  // Per-thread buffers: the MLS fits query millions of times per encode.
+  thread_local std::vector<uint32_t> idx;
+  thread_local std::vector<double> d2;
+  if (idx.size() < k) {
+    idx.resize(k);
+    d2.resize(k);
+  }
   nanoflann::KNNResultSet<double, uint32_t> result(k);
   result.init(idx.data(), d2.data());
   impl_->index.findNeighbors(result, q.data(), nanoflann::SearchParams());
