@@ -20,6 +20,8 @@ if [ -z "$model" ]; then
 fi
 mkdir -p "$root/out"
 name="$(basename "$model" .ply)"
+# The table goes to stdout row by row; stderr gets a line per configuration as it finishes (the
+# memory pass first, then the timed one) and the progress of the long encodes (-quiet: none).
 "$build/bin/hfdraco_bench" -i "$model" -csv "$root/out/$name.csv" -svg "$root/out/$name.svg" "$@"
 echo
 echo "CSV: out/$name.csv   plot: out/$name.svg"

@@ -83,9 +83,20 @@ hfdraco_add_test(test_las_reader test_las_reader.cc LIBS hfdraco)
 if(TARGET hfdraco_encoder AND TARGET hfdraco_decoder AND TARGET hfdraco_gltf AND TARGET hfdraco_bench)
   add_dependencies(test_las_reader hfdraco_encoder hfdraco_decoder hfdraco_gltf hfdraco_bench)
 endif()
+# hfdraco_bench -scaling (issue 12): cost per point on generated surfaces, tiny sizes.
+hfdraco_add_test(test_bench_scaling test_bench_scaling.cc)
+if(TARGET hfdraco_bench)
+  add_dependencies(test_bench_scaling hfdraco_bench)
+endif()
 hfdraco_add_test(test_heightfield_codec test_heightfield_codec.cc util/draco_fixtures.cc LIBS hfdraco)
 hfdraco_add_test(test_heightfield_tools test_heightfield_tools.cc util/draco_fixtures.cc LIBS hfdraco)
 add_dependencies(test_heightfield_tools hfdraco_encoder hfdraco_decoder hfdraco_metrics)
+# Progress (issue 12): the tools' progress printer and the encoder's progress callback.
+if(TARGET hfdraco_tool_progress)
+  hfdraco_add_test(test_progress test_progress.cc util/draco_fixtures.cc
+                   LIBS hfdraco hfdraco_tool_progress)
+  add_dependencies(test_progress hfdraco_encoder hfdraco_gltf hfdraco_bench)
+endif()
 
 # cmake --install + find_package(hfdraco) from a project outside the tree (not in the sanitizer
 # build: its static libraries would need the consumer built with the sanitizers too).

@@ -17,6 +17,17 @@ std::string Format(const char *fmt, double v) {
   return buf;
 }
 
+// A "nice" tick step (1, 2 or 5 times a power of ten) giving about `count` ticks over span.
+double NiceStep(double span, int count) {
+  const double raw = span / std::max(1, count);
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double norm = raw / mag;
+  const double nice = norm < 1.5 ? 1 : norm < 3.5 ? 2 : norm < 7.5 ? 5 : 10;
+  return nice * mag;
+}
+
+}  // namespace
+
 std::string CsvEscape(const std::string &s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string out = "\"";
@@ -37,17 +48,6 @@ std::string XmlEscape(const std::string &s) {
   }
   return out;
 }
-
-// A "nice" tick step (1, 2 or 5 times a power of ten) giving about `count` ticks over span.
-double NiceStep(double span, int count) {
-  const double raw = span / std::max(1, count);
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  const double norm = raw / mag;
-  const double nice = norm < 1.5 ? 1 : norm < 3.5 ? 2 : norm < 7.5 ? 5 : 10;
-  return nice * mag;
-}
-
-}  // namespace
 
 std::string FormatTableHeader(bool with_mesh) {
   char buf[512];

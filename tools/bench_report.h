@@ -26,6 +26,10 @@ struct BenchRow {
   std::vector<std::pair<std::string, std::string>> extra;
 };
 
+// Quoting for a CSV field and for SVG/XML text and attribute values.
+std::string CsvEscape(const std::string &s);
+std::string XmlEscape(const std::string &s);
+
 // One line per row, aligned; `header` prints the column names first. With `with_mesh` the
 // table has an e_mesh_sym column after PSNR ("-" in rows without it).
 std::string FormatTableHeader(bool with_mesh = false);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "bench_report.h"
+#include "bench_scaling.h"
 #include "draco/core/decoder_buffer.h"
 #include "draco/core/encoder_buffer.h"
 #include "draco_ext/decode.h"
@@ -22,6 +23,7 @@
 #include "draco_ext/stock_encode.h"
 #include "hfcore/metrics.h"
 #include "hfdraco/hfdraco.h"
+#include "progress_line.h"
 
 namespace {
 
@@ -45,11 +47,17 @@ struct Options {
   bool kd_tree = true, sequential = true, heightfield = true;
   std::vector<double> bpps = {1.0, 1.5, 2.0, 3.0, 4.0};
   bool measure_memory = true;
+  bool quiet = false;
+  bool bpp_given = false;
+  std::vector<double> scaling;  // -scaling: surface sizes in millions of points
+  double scaling_scale = 0.0;   // -scale: fixed grid density for -scaling
 };
 
 void Usage() {
   std::printf(
       "Usage: hfdraco_bench -i MODEL [options]\n"
+      "       hfdraco_bench -scaling LIST|default [-bpp X] [-scale S] [-threads N] [-cl N]\n"
+      "                     [-csv FILE] [-svg FILE] [-no_memory]\n"
       "Runs codec configurations on MODEL (PLY/OBJ/LAS/DRC, read as a point cloud) in one process\n"
       "and prints one row per configuration: size, bits per input point, paper E_rms (units of\n"
       "1e-4 x bbox diagonal) and its PSNR, the exact mesh error e_mesh_sym (same units; only\n"
@@ -64,7 +72,25 @@ void Usage() {
       "  -csv FILE      also write the rows as CSV\n"
       "  -svg FILE      also write a rate-distortion plot (bpp against PSNR)\n"
       "  -threads N     threads for the metrics (default: all cores)\n"
-      "  -no_memory     do not measure peak memory (it re-runs each codec in a child process)\n");
+      "  -no_memory     do not measure peak memory (it re-runs each codec in a child process)\n"
+      "  -quiet         no progress on stderr (else a line per configuration as it finishes,\n"
+      "                 for the memory pass and the timed pass, and the progress of encodes\n"
+      "                 that take over 1 s: one updating line on a terminal, a line per\n"
+      "                 10%% or 10 s in a log)\n"
+      "\n"
+      "  -scaling LIST  cost per point instead of a model: generates the bumpy sphere of\n"
+      "                 hfdraco_make_surface at each size of LIST (millions of points, e.g.\n"
+      "                 0.05,0.1,0.25; 'default' = 0.25,1,4,8), encodes it with the height\n"
+      "                 field at one -bpp rate (default 2; -threads: its encoder threads) and\n"
+      "                 with kd_tree qp=11 (-cl) for reference, decodes both, one timed run\n"
+      "                 each. Rows: bytes, bpp, encode seconds (wall and CPU), decode\n"
+      "                 seconds, encode and decode peak memory (MiB and bytes per input\n"
+      "                 point; the input counts in the encoder's), encode us per point and\n"
+      "                 its ratio to the smallest size's. -svg: log-log plot of time and\n"
+      "                 peak memory per point against points.\n"
+      "  -scale S       with -scaling: a fixed grid density (resampled points per input\n"
+      "                 point) instead of the one the rate chooses, so that every size\n"
+      "                 does the same work per point\n");
 }
 
 bool ParseInt(const char *s, int *out) {
@@ -137,6 +163,7 @@ int ParseArgs(int argc, char **argv, Options *o) {
       }
     } else if (a == "-bpp") {
       if (!need_value()) return 1;
+      o->bpp_given = true;
       o->bpps.clear();
       std::string list = argv[++i];
       size_t start = 0;
@@ -160,10 +187,44 @@ int ParseArgs(int argc, char **argv, Options *o) {
       o->svg_path = argv[++i];
     } else if (a == "-no_memory") {
       o->measure_memory = false;
+    } else if (a == "-quiet") {
+      o->quiet = true;
+    } else if (a == "-scale") {
+      if (!need_value()) return 1;
+      char *end = nullptr;
+      const double v = std::strtod(argv[++i], &end);
+      if (*end != '\0' || !(v > 0 && v <= 16)) {
+        std::fprintf(stderr, "Error: -scale takes a grid density in (0, 16], got '%s'.\n",
+                     argv[i]);
+        return 1;
+      }
+      o->scaling_scale = v;
+    } else if (a == "-scaling") {
+      if (!need_value()) return 1;
+      const std::string error = hfbench::ParseScalingSizes(argv[++i], &o->scaling);
+      if (!error.empty()) {
+        std::fprintf(stderr, "Error: %s\n", error.c_str());
+        return 1;
+      }
     } else {
       std::fprintf(stderr, "Error: unknown option '%s' (see -h).\n", a.c_str());
       return 1;
     }
+  }
+  if (!o->scaling.empty()) {
+    if (!o->input.empty()) {
+      std::fprintf(stderr, "Error: -scaling generates its surfaces; it takes no -i.\n");
+      return 1;
+    }
+    if (o->bpp_given && o->bpps.size() != 1) {
+      std::fprintf(stderr, "Error: -scaling takes one -bpp rate.\n");
+      return 1;
+    }
+    return -1;
+  }
+  if (o->scaling_scale > 0) {
+    std::fprintf(stderr, "Error: -scale only applies to -scaling.\n");
+    return 1;
   }
   if (o->input.empty()) {
     std::fprintf(stderr, "Error: no input model (-i).\n");
@@ -206,8 +267,11 @@ double MeasurePeakMib(const CodecConfig &config, const draco::PointCloud &pc) {
 }
 
 // `reference` (may be null): the input's faces, the surface the height-field method's points
-// metric resamples on (as hfdraco_encoder does for a mesh file).
-std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *reference) {
+// metric resamples on (as hfdraco_encoder does for a mesh file). Height-field encodes report
+// to `*progress` when it is set (main sets it per pass).
+using EncodeProgressFn = std::function<void(const hfdraco::EncodeProgress &)>;
+std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *reference,
+                                      const EncodeProgressFn *progress) {
   std::vector<CodecConfig> configs;
   auto stock = [&](hfdraco::StockMethod method, int qp) {
     hfdraco::StockEncodeOptions so;
@@ -242,6 +306,9 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *refer
       ho.bits_per_point = bpp;
       ho.threads = o.threads;
       ho.reference_mesh = reference;
+      ho.progress = [progress](const hfdraco::EncodeProgress &p) {
+        if (*progress) (*progress)(p);
+      };
       char params[64];
       std::snprintf(params, sizeof(params), "bpp=%g", bpp);
       configs.push_back(
@@ -275,6 +342,18 @@ int main(int argc, char **argv) {
   Options options;
   const int parsed = ParseArgs(argc, argv, &options);
   if (parsed >= 0) return parsed;
+  if (!options.scaling.empty()) {
+    hfbench::ScalingOptions scaling;
+    scaling.millions = options.scaling;
+    if (options.bpp_given) scaling.bits_per_point = options.bpps[0];
+    scaling.sampling_scale = options.scaling_scale;
+    scaling.threads = options.threads;
+    scaling.compression_level = options.compression_level;
+    scaling.measure_memory = options.measure_memory;
+    scaling.csv_path = options.csv_path;
+    scaling.svg_path = options.svg_path;
+    return hfbench::RunScaling(scaling);
+  }
 
   hfdraco::GeometryReadOptions read_options;
   read_options.as_point_cloud = true;
@@ -317,11 +396,47 @@ int main(int argc, char **argv) {
       if (reference != nullptr && reference->num_faces() == 0) reference = nullptr;
     }
   }
-  const std::vector<CodecConfig> configs = BuildConfigs(options, reference);
+  // Progress on stderr: a line per configuration as it finishes, in each pass, and the
+  // progress of long encodes (the memory pass shows it from the child processes).
+  hftools::ProgressLine progress("hfdraco_bench");
+  EncodeProgressFn encode_progress;
+  const std::vector<CodecConfig> configs = BuildConfigs(options, reference, &encode_progress);
+  auto row_label = [&](const char *pass, size_t c) {
+    return "hfdraco_bench: " + std::string(pass) + "[" + std::to_string(c + 1) + "/" +
+           std::to_string(configs.size()) + "] " + configs[c].codec + " " + configs[c].params;
+  };
   std::vector<double> peak_mib(configs.size(), -1.0);
   if (options.measure_memory) {
-    for (size_t c = 0; c < configs.size(); ++c) peak_mib[c] = MeasurePeakMib(configs[c], *pc);
+    if (!options.quiet) {
+      encode_progress = [&progress](const hfdraco::EncodeProgress &p) {
+        progress.Update(hftools::DescribeEncodeStage(p), p.fraction);
+        if (p.fraction >= 1.0) progress.Clear();  // in the child: before it exits
+      };
+    }
+    for (size_t c = 0; c < configs.size(); ++c) {
+      progress.Restart(row_label("memory ", c));
+      const double t0 = NowMs();
+      peak_mib[c] = MeasurePeakMib(configs[c], *pc);
+      char line[96];
+      std::snprintf(line, sizeof(line), ": peak %.1f MiB (%.2f s)", peak_mib[c],
+                    (NowMs() - t0) / 1000.0);
+      if (!options.quiet) progress.Message(row_label("memory ", c) + line);
+    }
   }
+  // The timed pass: a run's share of a row's progress, the rest for decoding and measuring.
+  int runs_done = 0;
+  if (!options.quiet) {
+    encode_progress = [&](const hfdraco::EncodeProgress &p) {
+      const std::string run = options.runs > 1 ? "run " + std::to_string(runs_done + 1) + "/" +
+                                                      std::to_string(options.runs) + " "
+                                                : "";
+      progress.Update(run + hftools::DescribeEncodeStage(p),
+                      0.9 * (runs_done + p.fraction) / options.runs);
+      if (p.fraction >= 1.0) ++runs_done;
+    };
+  }
+  // Same terminal for stdout and stderr: the table row is that line already.
+  const bool rows_on_stderr_terminal = isatty(STDOUT_FILENO) && isatty(STDERR_FILENO);
 
   // The exact mesh error needs the input's faces: read it once more, as a mesh.
   hf::TriangleMeshDistance mesh_distance;
@@ -361,6 +476,8 @@ int main(int argc, char **argv) {
     row.codec = config.codec;
     row.params = config.params;
     row.points_in = original.size();
+    progress.Restart(row_label("", c));
+    runs_done = 0;
     std::vector<double> enc_ms, dec_ms;
     draco::EncoderBuffer encoded;
     draco::Status status = draco::OkStatus();
@@ -385,6 +502,7 @@ int main(int argc, char **argv) {
         decoded = std::move(maybe).value();
       }
     }
+    if (!status.ok()) progress.Clear();  // before the row (terminal)
     if (!status.ok()) {
       std::printf("%-12s %-22s FAILED: %s\n", row.codec.c_str(), row.params.c_str(),
                   status.error_msg());
@@ -398,7 +516,10 @@ int main(int argc, char **argv) {
       ++failures;
       continue;
     }
+    if (!options.quiet) progress.Update("measuring", 0.9);
     auto errors = hf::ComputeGeometryErrors(original, decoded_points.value(), metrics_options);
+    const double row_seconds = progress.Elapsed();
+    progress.Clear();  // before the row (terminal)
     if (!errors.ok()) {
       std::printf("%-12s %-22s FAILED (metrics): %s\n", row.codec.c_str(), row.params.c_str(),
                   errors.status().message().c_str());
@@ -419,6 +540,13 @@ int main(int argc, char **argv) {
     row.peak_mib = peak_mib[c];
     std::printf("%s\n", hfbench::FormatTableRow(row, with_mesh).c_str());
     std::fflush(stdout);
+    if (!options.quiet && !rows_on_stderr_terminal) {
+      char line[192];
+      std::snprintf(line, sizeof(line),
+                    ": %.4f bpp, E_rms %.3f (PSNR %.2f dB), encode %.2f s, row %.1f s",
+                    row.bpp, row.e_units, row.psnr, row.encode_ms / 1000.0, row_seconds);
+      progress.Message(row_label("", c) + line);
+    }
     rows.push_back(row);
   }
   if (!options.csv_path.empty() && !hfbench::WriteCsv(options.csv_path, rows)) {

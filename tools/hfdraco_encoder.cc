@@ -20,6 +20,7 @@
 #include "draco_ext/stock_encode.h"
 #include "heightfield_flags.h"
 #include "hfdraco/hfdraco.h"
+#include "progress_line.h"
 
 namespace {
 
@@ -156,7 +157,11 @@ std::vector<FlagSpec> MakeFlags() {
          o->dump_resampled = v;
          return std::string();
        }},
-      {"-quiet", nullptr, "no progress or stage times on stderr.", kHeightField,
+      {"-quiet", nullptr,
+       "no progress or stage times on stderr (progress: from 1 s on, one\n"
+       "                        updating line on a terminal: stage, percent, seconds;\n"
+       "                        in a log a line per 10 % or 10 s).",
+       kHeightField,
        [](const std::string &, EncoderToolOptions *o) {
          o->quiet = true;
          return std::string();
@@ -293,8 +298,13 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
   ho.tex_coord_quantization_bits = options.stock.tex_coord_quantization_bits;
   ho.generic_quantization_bits = options.stock.generic_quantization_bits;
   ho.compression_level = options.stock.compression_level;
+  // Log lines go through the progress line so that on a terminal they print above it.
+  hftools::ProgressLine progress("hfdraco_encoder");
   if (!options.quiet) {
-    ho.log = [](const std::string &line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+    ho.log = [&progress](const std::string &line) { progress.Message(line); };
+    ho.progress = [&progress](const hfdraco::EncodeProgress &p) {
+      progress.Update(hftools::DescribeEncodeStage(p), p.fraction);
+    };
   }
   if (!options.dump_resampled.empty()) {
     DRACO_ASSIGN_OR_RETURN(hfdraco::ResampledHeightFields resampled,
@@ -306,6 +316,7 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
   if (!options.quiet) std::fprintf(stderr, "hfdraco_encoder: encoding (height-field method)\n");
   hfdraco::HeightFieldEncodeReport r;
   DRACO_RETURN_IF_ERROR(hfdraco::EncodeHeightField(*geometry, ho, out, &r));
+  progress.Finish();
   if (!options.quiet) std::fprintf(stderr, "%s", r.geometry_report.c_str());
   char line[256];
   std::snprintf(line, sizeof(line),

@@ -22,6 +22,7 @@
 #include "draco_ext/gltf_point_cloud.h"
 #include "heightfield_flags.h"
 #include "hfdraco/hfdraco.h"
+#include "progress_line.h"
 
 namespace {
 
@@ -132,7 +133,11 @@ std::vector<FlagSpec> MakeFlags() {
          o->save.buffer_storage = hfdraco::GltfBufferStorage::kExternal;
          return std::string();
        }},
-      {"-quiet", nullptr, "no progress lines on stderr.", kAllCommands, nullptr,
+      {"-quiet", nullptr,
+       "no progress lines on stderr (progress of a height-field encode:\n"
+       "                        from 1 s on, one updating line on a terminal, in a log a\n"
+       "                        line per 10 % or 10 s; stage times).",
+       kAllCommands, nullptr,
        [](const std::string &, ToolOptions *o) {
          o->quiet = true;
          return std::string();
@@ -346,9 +351,26 @@ int main(int argc, char **argv) {
     case ParseResult::kRun:
       break;
   }
+  // One progress job per point-cloud stream (each encode runs from 0 to 1); the state lives
+  // here because the pipeline copies the options for every stream.
+  hftools::ProgressLine progress("hfdraco_gltf");
+  int streams_done = 0;
+  bool stream_done = false;
   if (!options.quiet && options.command == kCompress && options.method == "heightfield") {
-    options.compress.heightfield.log = [](const std::string &line) {
-      std::fprintf(stderr, "%s\n", line.c_str());
+    options.compress.heightfield.log = [&progress](const std::string &line) {
+      progress.Message(line);
+    };
+    options.compress.heightfield.progress = [&](const hfdraco::EncodeProgress &p) {
+      if (stream_done) {
+        stream_done = false;
+        progress.Restart("hfdraco_gltf: point cloud " + std::to_string(streams_done + 1));
+      }
+      progress.Update(hftools::DescribeEncodeStage(p), p.fraction);
+      if (p.fraction >= 1.0) {
+        progress.Finish();
+        stream_done = true;
+        ++streams_done;
+      }
     };
   }
   const draco::Status output_ok = hfdraco::PrepareOutputPath(options.output);
@@ -368,6 +390,7 @@ int main(int argc, char **argv) {
   } else if (options.command == kExpand) {
     status = hfdraco::ExpandGltf(&document, &report);
   }
+  progress.Clear();  // a line left by a failed encode, before the message
   if (!status.ok()) return Fail(options.input + ": " + status.error_msg_string());
   const double work_seconds = SecondsSince(work_start);
 
