@@ -562,27 +562,40 @@ bool Improves(bool met, double error, bool other_met, double other_error) {
 
 // One encode at the sampling scale of `in.codec`; `decoded_points` receives the positions the
 // decoder will produce.
+// How EncodeWithInput runs: the grid search encodes its candidates without the trials (small
+// patches to the layer, finer layer cells, wavelet levels per patch) and keeps the prepared
+// field of each, then runs them once, on the chosen density's.
+struct EncodePass {
+  const hf::PreparedHeightField *prepared = nullptr;  // made here if null
+  bool trials = true;
+  std::unique_ptr<hf::PreparedHeightField> *prepared_out = nullptr;  // the one made here
+};
+
 draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput &in,
                               const HeightFieldEncoderOptions &options, draco::EncoderBuffer *out,
                               HeightFieldEncodeReport *report, hf::PointList *decoded_out,
-                              const QualityMeter *meter) {
+                              const QualityMeter *meter, const EncodePass &pass = EncodePass()) {
   const bool points_metric =
       options.quality_metric == HeightFieldEncoderOptions::QualityMetric::kPoints;
   HeightFieldEncodeReport &rep = *report;
   rep = HeightFieldEncodeReport();
   const hf::PointList &points = in.points;
-  auto prepared_or = hf::PrepareHeightField(points, in.normals.empty() ? nullptr : &in.normals,
-                                            in.codec);
-  if (!prepared_or.ok()) return ToDracoStatus(prepared_or.status());
-  const hf::PreparedHeightField full = std::move(prepared_or).value();
-  if (in.progress) in.progress->StageDone("coding");
-  if (options.log) {
-    char line[160];
-    std::snprintf(line, sizeof(line), "  %-18s %8.2f s\n  %-18s %8.2f s\n  %-18s %8.2f s",
-                  "masks", full.mask_seconds, "wavelet (cpu)", full.wavelet_seconds,
-                  "tarp (cpu)", full.tarp_seconds);
-    options.log(line);
+  std::unique_ptr<hf::PreparedHeightField> own_full;
+  if (pass.prepared == nullptr) {
+    auto prepared_or = hf::PrepareHeightField(points, in.normals.empty() ? nullptr : &in.normals,
+                                              in.codec);
+    if (!prepared_or.ok()) return ToDracoStatus(prepared_or.status());
+    own_full = std::make_unique<hf::PreparedHeightField>(std::move(prepared_or).value());
+    if (in.progress) in.progress->StageDone("coding");
+    if (options.log) {
+      char line[160];
+      std::snprintf(line, sizeof(line), "  %-18s %8.2f s\n  %-18s %8.2f s\n  %-18s %8.2f s",
+                    "masks", own_full->mask_seconds, "wavelet (cpu)", own_full->wavelet_seconds,
+                    "tarp (cpu)", own_full->tarp_seconds);
+      options.log(line);
+    }
   }
+  const hf::PreparedHeightField &full = own_full ? *own_full : *pass.prepared;
   const double n_in = static_cast<double>(in.input_points);  // bits per *input* point
   const double diagonal = full.bbox_diagonal;
   const bool lossless = options.all_bitplanes;
@@ -783,7 +796,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   };
   const char *measure_name = points_metric && in.mesh != nullptr ? "points" : "E_rms";
   double error = -1;  // of the current outcome, once measured
-  if (!lossless && !quality_target && lambda > 0) {
+  if (pass.trials && !lossless && !quality_target && lambda > 0) {
     // Patches of a few points that cost more, frame, mask and heights, than their points
     // would in the layer (at its measured bits per point, or a guess) can go. Up to 256
     // points: autzen_lidar at 8 bpp, E_rms 1.15 with 64, 0.96 with 256 (the same with 1024).
@@ -839,7 +852,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       error = better ? reduced_error : all_error;
     }
   }
-  if (!lossless && !quality_target && !layer.decoded.empty()) {
+  if (pass.trials && !lossless && !quality_target && !layer.decoded.empty()) {
     // The layer's cells an octave finer: the MLS kernel's averaging, which the cell side
     // counts on, weighs less where the layer's points are dense (autzen_lidar at 8 bpp).
     if (error < 0) error = measure();
@@ -862,7 +875,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     }
     if (!better) DRACO_RETURN_IF_ERROR(restore(&coarse));
   }
-  if (!lossless && !quality_target && section.lambda > 0) {
+  if (pass.trials && !lossless && !quality_target && section.lambda > 0) {
     // Last, with patches and layer settled: wavelet levels per patch at the cut's price of a
     // bit (small grids at low rates code better with fewer: armadillo_50k at 0.5 bpp,
     // e_mesh_sym 20.77 with 4 levels everywhere, 19.90 chosen). Before the small patches are
@@ -959,6 +972,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
                        1e-4 * diagonal, &rep);
   }
   if (decoded_out) *decoded_out = std::move(decoded_points);
+  if (pass.prepared_out != nullptr && own_full) *pass.prepared_out = std::move(own_full);
   return draco::OkStatus();
 }
 
@@ -1001,7 +1015,8 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
     HeightFieldEncodeReport report;
     QualityFigures figures;
     double error = 0;
-    hf::PointList decoded;  // kept to measure the winner's other figure
+    hf::PointList decoded;  // of the final encode (a candidate's is released once measured)
+    std::unique_ptr<hf::PreparedHeightField> prepared;  // the best one's only, for the trials
   };
   // Better: meets the target where the other does not, else the smaller file if neither
   // does, else the smaller error.
@@ -1020,8 +1035,11 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
     progress.BeginCandidate(scale);
     SetSamplingScale(scale, options, &in.codec);
     hf::PointList &decoded = c->decoded;
+    EncodePass pass;
+    pass.trials = false;
+    pass.prepared_out = &c->prepared;
     DRACO_RETURN_IF_ERROR(
-        EncodeWithInput(input, in, options, &c->bytes, &c->report, &decoded, &meter));
+        EncodeWithInput(input, in, options, &c->bytes, &c->report, &decoded, &meter, pass));
     if (tried.empty() && c->report.output_points > 0) {
       // Other attributes (normals, colours) cost bits per decoded point too, a bit per point
       // each or more, which a denser grid multiplies.
@@ -1034,6 +1052,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
     progress.Measuring();
     c->figures = meter.Measure(decoded, !points_metric, points_metric);
     c->error = points_metric ? c->figures.points : c->figures.mls;
+    hf::PointList().swap(decoded);  // the chosen one is encoded again below
     if (options.log) {
       char line[200];
       std::snprintf(line, sizeof(line),
@@ -1087,6 +1106,18 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
     start = nearest(scale_cap);
     DRACO_ASSIGN_OR_RETURN(best, evaluate(kLadder[start]));
   }
+  // The two best candidates (by `better`): only their prepared fields are kept, for the trials.
+  auto runner_up = [&]() -> Candidate * {
+    Candidate *second = nullptr;
+    for (const auto &c : tried)
+      if (c.get() != best && (second == nullptr || better(*c, *second))) second = c.get();
+    return second;
+  };
+  auto keep_best_two = [&]() {
+    const Candidate *second = runner_up();
+    for (const auto &c : tried)
+      if (c.get() != best && c.get() != second) c->prepared.reset();
+  };
   int direction = 1;
   if (eligible(start - 1)) {
     DRACO_ASSIGN_OR_RETURN(Candidate *denser, evaluate(kLadder[start - 1]));
@@ -1095,19 +1126,54 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
       direction = -1;
     }
   }
+  keep_best_two();
   for (int k = direction < 0 ? start - 2 : start + 1; eligible(k); k += direction) {
     DRACO_ASSIGN_OR_RETURN(Candidate *c, evaluate(kLadder[k]));
     if (!better(*c, *best)) break;
     best = c;
+    keep_best_two();
   }
+  keep_best_two();
+  // The trials (small patches to the point layer, finer layer cells, wavelet levels per
+  // patch) run on the chosen density only, and on the runner-up where it came within 5 %:
+  // they improve a candidate by a few per cent (dragon at 2 bpp, points figure without /
+  // with them: scale 0.5 0.705 / 0.715, 0.7 0.762 / 0.743, 0.35 0.844 / 0.848; at 1 bpp 0.18
+  // 1.478 / 1.466 against 0.25 1.492 / 1.463), and took 40 % of each candidate's time. They
+  // keep the target met where the candidate met it.
+  std::vector<Candidate *> finalists = {best};
+  Candidate *second = runner_up();
+  constexpr double kCloseRatio = 1.05;
+  if (second != nullptr && second->report.target_met && best->report.target_met &&
+      second->error <= kCloseRatio * best->error)
+    finalists.push_back(second);
+  std::vector<std::unique_ptr<Candidate>> finished;
+  for (Candidate *f : finalists) {
+    if (f->prepared == nullptr) return Error("internal: a chosen grid density's field is gone");
+    SetSamplingScale(f->scale, options, &in.codec);
+    auto done = std::make_unique<Candidate>();
+    done->scale = f->scale;
+    EncodePass final_pass;
+    final_pass.prepared = f->prepared.get();
+    DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, &done->bytes, &done->report,
+                                          &done->decoded, &meter, final_pass));
+    f->prepared.reset();
+    progress.Measuring();
+    done->figures = meter.Measure(done->decoded, true, true);
+    done->error = points_metric ? done->figures.points : done->figures.mls;
+    if (options.log && finalists.size() > 1) {
+      char line[200];
+      std::snprintf(line, sizeof(line), "  grid density: scale %.3g with the trials -> %s %.3f units",
+                    done->scale, points_metric ? "points" : "E_rms",
+                    done->error / (1e-4 * done->report.bbox_diagonal));
+      options.log(line);
+    }
+    finished.push_back(std::move(done));
+  }
+  best = finished[0].get();
+  for (const auto &f : finished)
+    if (better(*f, *best)) best = f.get();
   out->Clear();
   out->Encode(best->bytes.data(), best->bytes.size());
-  const QualityFigures other = meter.Measure(best->decoded, points_metric, !points_metric);
-  if (points_metric) {
-    best->figures.mls = other.mls;
-  } else {
-    best->figures.points = other.points;
-  }
   rep = std::move(best->report);
   rep.measured_e_rms_units = best->figures.mls / (1e-4 * rep.bbox_diagonal);
   rep.measured_points_units = best->figures.points / (1e-4 * rep.bbox_diagonal);
