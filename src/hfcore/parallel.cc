@@ -8,6 +8,10 @@
 namespace hf {
 
 int ResolveThreadCount(int requested) {
+#if defined(__EMSCRIPTEN__) && !defined(__EMSCRIPTEN_PTHREADS__)
+  (void)requested;
+  return 1;  // a WebAssembly build without pthreads cannot start threads
+#endif
   if (requested > 0) return requested;
   const unsigned hw = std::thread::hardware_concurrency();
   return hw == 0 ? 1 : static_cast<int>(hw);

@@ -29,6 +29,7 @@ set(dr "${DRACO_SOURCE_DIR}/src/draco")
 set(HFDRACO_DECODER_SOURCES
   ${hf}/types.cc
   ${hf}/patch.cc
+  ${hf}/parallel.cc
   ${hf}/decoder.cc
   ${hf}/coding/bit_io.cc
   ${hf}/coding/syntax.cc
@@ -156,7 +157,6 @@ set_property(TARGET hfdraco_decoder_core APPEND PROPERTY LINK_DEPENDS
 # encoder_module.js to make build/web/hfdraco_encoder.mjs. It also decodes (the encoder
 # measures what it wrote), through the same objects as the decoder module.
 set(HFDRACO_ENCODER_SOURCES
-  ${hf}/parallel.cc
   ${hf}/metrics.cc
   ${hf}/mesh_distance.cc
   ${hf}/encoder.cc
@@ -179,6 +179,7 @@ set(HFDRACO_ENCODER_SOURCES
   ${hf}/coding/point_layer_encoder.cc
   ${hf}/point_layer.cc
   ${ext}/point_conversion.cc
+  ${ext}/encode_progress.cc
   ${ext}/heightfield_encoder.cc
   ${ext}/heightfield_point_cloud_encoder.cc
   ${ext}/heightfield_attributes_encoder.cc
