@@ -148,8 +148,18 @@ std::vector<PatchDecoder> MakeDecoders(const std::vector<const WaveletLayout *> 
   return decoders;
 }
 
-// Reused across passes: tarp's column estimates and a row's decisions.
+// Reused across passes: tarp's column estimates and a row's decisions, as wide as the widest
+// grid that has passes.
 struct PassScratch {
+  PassScratch(const std::vector<const WaveletLayout *> &layouts,
+              const std::vector<TarpPlan> &plans) {
+    int widest = 0;
+    for (size_t i = 0; i < layouts.size(); ++i) {
+      if (plans[i].passes > 0) widest = std::max(widest, layouts[i]->width);
+    }
+    p2.resize(static_cast<size_t>(widest));
+    row_significance.resize(static_cast<size_t>(widest));
+  }
   std::vector<double> p2;
   std::vector<uint8_t> row_significance;
 };
@@ -246,13 +256,7 @@ size_t DecodeUnits(const std::vector<const WaveletLayout *> &layouts,
                    size_t limit, const uint8_t *data, size_t size, bool check, size_t present,
                    uint64_t max_cell_passes, std::vector<PatchDecoder> *decoders) {
   ArithmeticDecoder decoder(data, size);
-  PassScratch scratch;
-  int widest = 0;
-  for (size_t i = 0; i < layouts.size(); ++i) {
-    if (plans[i].passes > 0) widest = std::max(widest, layouts[i]->width);
-  }
-  scratch.p2.resize(static_cast<size_t>(widest));
-  scratch.row_significance.resize(static_cast<size_t>(widest));
+  PassScratch scratch(layouts, plans);
   uint64_t cell_passes = 0;
   for (size_t u = 0; u < limit; ++u) {
     const TarpUnit &unit = order[u];
@@ -316,13 +320,7 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
   // the same positions and probabilities, without the work no symbol reads (the rate search
   // encodes this stream several times per cut).
   std::vector<PatchDecoder> scans = MakeDecoders(layouts, plans, 1, nullptr);
-  PassScratch scratch;
-  int widest = 0;
-  for (size_t i = 0; i < layouts.size(); ++i) {
-    if (plans[i].passes > 0) widest = std::max(widest, layouts[i]->width);
-  }
-  scratch.p2.resize(static_cast<size_t>(widest));
-  scratch.row_significance.resize(static_cast<size_t>(widest));
+  PassScratch scratch(layouts, plans);
   ArithmeticEncoder encoder;
   for (const TarpUnit &unit : order) {
     const WaveletLayout &layout = *layouts[unit.patch];
