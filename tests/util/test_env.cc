@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 namespace hftest {
 
@@ -27,6 +28,34 @@ std::string ModelPath(const std::string &name) {
   return FileExists(path) ? path : std::string();
 }
 
+namespace {
+
+// The folders TempDir made, removed when the test process exits (each test runs in its own
+// process under ctest, so a folder per pid would otherwise pile up in /tmp). Set
+// HFDRACO_KEEP_TEST_FILES to look at them after a failure.
+class TempDirs {
+ public:
+  void Add(const std::string &dir) { dirs_.push_back(dir); }
+  ~TempDirs() {
+    if (getpid() != owner_ || std::getenv("HFDRACO_KEEP_TEST_FILES") != nullptr) return;
+    for (const std::string &dir : dirs_) {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  }
+
+ private:
+  const pid_t owner_ = getpid();
+  std::vector<std::string> dirs_;
+};
+
+TempDirs &MadeTempDirs() {
+  static TempDirs dirs;
+  return dirs;
+}
+
+}  // namespace
+
 std::string TempDir(const std::string &tag) {
   namespace fs = std::filesystem;
   // The process id keeps concurrent test runs (several build trees, CI) apart.
@@ -35,6 +64,7 @@ std::string TempDir(const std::string &tag) {
   std::error_code ec;
   fs::remove_all(dir, ec);
   fs::create_directories(dir);
+  MadeTempDirs().Add(dir.string());
   return dir.string();
 }
 

@@ -13,7 +13,8 @@ std::string TestDataPath(const std::string &name);
 // ../shared/models/<name> (or $HFDRACO_MODELS_DIR/<name>), or "" if that file does not exist
 // or HFDRACO_MODELS_DIR is set empty (callers GTEST_SKIP()).
 std::string ModelPath(const std::string &name);
-// A fresh empty directory for this test (removed and re-created on each call).
+// A fresh empty directory for this test (removed and re-created on each call; removed when
+// the test process exits unless HFDRACO_KEEP_TEST_FILES is set).
 std::string TempDir(const std::string &tag);
 
 struct CommandResult {
