@@ -36,7 +36,32 @@ rm -rf "$reports" && mkdir -p "$reports"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:log_path=$reports/asan"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$reports/ubsan"
 status=0
-HFDRACO_MODELS_DIR="" ctest --test-dir "$sanitize" --output-on-failure -j"$jobs" || status=1
+# Also left to scripts/test.sh: the whole-encode tests that took a minute or more each under the
+# sanitizers (about half of this step's 29 minutes, CI of 6d5f007) and only repeat, on more
+# rates, densities or thread counts, the code paths of the smaller encodes that do run here.
+# The robustness tests (huge and tiny coordinates, duplicates, truncation, resource caps) run
+# here whatever their time: overflows and bad reads are what this step is for.
+heavy=(
+  HeightFieldCodec.MeetsTheRateTargetAndErrorFallsWithRate
+  HeightFieldCodec.LowRatesAreMetWithSparserGrids
+  HeightFieldCodec.OutputIsDeterministicForAnyThreadCount
+  HeightFieldCodec.DecodeIsTheSameForEveryThreadCount
+  HeightFieldCodec.UnreachableTargetWritesAndNamesTheSmallestFile
+  HeightFieldCodecMesh.PointsMetricUsesTheFaces
+  HeightFieldCodecBorders.HoleAndRaggedBorderStayOpen
+  HeightFieldPointLayer.PointsOffTheSurfaceGoToTheLayer
+  HeightFieldTools.EncodeDecodeMeasure
+  HeightFieldTools.QualityTargetIsReported
+  HeightFieldTools.TruncatedFileFailsWithAMessage
+  HeightFieldTools.StockDracoDecoderRefusesCleanly
+  HeightFieldAttributes.NormalsAndColoursReachTheDecodedPoints
+  Determinism.SameBytesAcrossRunsAndThreadCounts
+  Determinism.DifferentFlagsGiveDifferentFiles
+  ProgressTools.BenchPrintsALinePerConfigurationUnlessQuiet
+)
+skip="^($(IFS='|'; echo "${heavy[*]}"))\$"
+HFDRACO_MODELS_DIR="" ctest --test-dir "$sanitize" --output-on-failure -j"$jobs" -E "$skip" ||
+  status=1
 if compgen -G "$reports/*" >/dev/null; then
   echo "hardening: sanitizer reports:"
   for f in "$reports"/*; do echo "---- $f"; head -60 "$f"; done
