@@ -230,7 +230,9 @@ double PatchSideBits(const PreparedHeightField &prepared, size_t patch) {
   WritePatchHeader(prepared.stream, prepared.headers[patch], &header);
   const Patch &p = prepared.patches.patches[patch];
   ArithmeticEncoder coder;
-  MaskModels models;  // the models restart at every patch, so its mask costs the same alone
+  // Fresh models: the mask on its own. In the stream the models carry over from the patches
+  // before, which usually code it in a few bits less than this.
+  MaskModels models;
   if (!EncodeMask(p.mask, p.frame.width, p.frame.height, &coder, &models).ok()) return INFINITY;
   return static_cast<double>(header.bit_count() + 8 * coder.Finish().size());
 }
