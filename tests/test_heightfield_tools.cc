@@ -38,6 +38,14 @@ TEST_F(HeightFieldTools, EncodeDecodeMeasure) {
   auto dec = RunCommand(ToolPath("hfdraco_decoder") + " -i " + drc + " -o " + ply);
   ASSERT_EQ(dec.exit_code, 0) << dec.output;
   EXPECT_TRUE(hftest::FileExists(ply));
+  // -threads changes the time only: the same PLY bytes on one thread and on three.
+  for (int threads : {1, 3}) {
+    const std::string threaded = dir_ + "/t" + std::to_string(threads) + ".ply";
+    auto again = RunCommand(ToolPath("hfdraco_decoder") + " -threads " + std::to_string(threads) +
+                            " -i " + drc + " -o " + threaded);
+    ASSERT_EQ(again.exit_code, 0) << again.output;
+    EXPECT_EQ(hftest::ReadFileBytes(threaded), hftest::ReadFileBytes(ply)) << threads;
+  }
 
   auto metrics = RunCommand(ToolPath("hfdraco_metrics") + " -json " + input_ + " " + drc);
   ASSERT_EQ(metrics.exit_code, 0) << metrics.output;

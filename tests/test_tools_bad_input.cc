@@ -173,6 +173,9 @@ TEST_F(ToolsBadInputTest, UnknownFlagsAndMissingValues) {
       {drc + " -o " + Path("o.xyz"), "unsupported output extension"},
       {drc + " -o " + Path("good.ply/o.ply"), "is not a directory"},
       {drc + " -o " + dir_ + "/sub.ply", "is a directory"},
+      {drc + " -o " + Path("o.ply") + " -threads", "-threads needs an integer in [1, 1024]"},
+      {drc + " -o " + Path("o.ply") + " -threads 0", "-threads needs an integer in [1, 1024]"},
+      {drc + " -o " + Path("o.ply") + " -threads 2x", "-threads needs an integer in [1, 1024]"},
   };
   for (const Case &c : decoder_cases) {
     ExpectCleanFailure(decoder_ + c.args, c.message, Path("o.ply"));
@@ -191,6 +194,7 @@ TEST_F(ToolsBadInputTest, HelpListsEveryFlag) {
   const hftest::CommandResult decoder_help = hftest::RunCommand(decoder_ + " -h");
   EXPECT_EQ(decoder_help.exit_code, 0);
   EXPECT_NE(decoder_help.output.find("-o <output>"), std::string::npos);
+  EXPECT_NE(decoder_help.output.find("-threads <n>"), std::string::npos);
 }
 
 TEST_F(ToolsBadInputTest, EmptyPointCloud) {

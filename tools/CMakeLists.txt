@@ -14,7 +14,7 @@ hfdraco_target_defaults(hfdraco_tool_progress)
 # draco_encoder / draco_decoder parity tools with -method and the decode dispatch.
 hfdraco_add_tool(hfdraco_encoder hfdraco_encoder.cc heightfield_flags.cc)
 target_link_libraries(hfdraco_encoder PRIVATE hfdraco_tool_progress)
-hfdraco_add_tool(hfdraco_decoder hfdraco_decoder.cc)
+hfdraco_add_tool(hfdraco_decoder hfdraco_decoder.cc heightfield_flags.cc)
 
 # Geometry error (paper E_rms, MPEG D1/D2, Hausdorff) of a decoded file against the original.
 hfdraco_add_tool(hfdraco_metrics hfdraco_metrics.cc)

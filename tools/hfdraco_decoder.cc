@@ -11,6 +11,7 @@
 #include "draco/mesh/mesh.h"
 #include "draco_ext/decode.h"
 #include "draco_ext/geometry_io.h"
+#include "heightfield_flags.h"
 
 namespace {
 
@@ -20,6 +21,7 @@ constexpr int kExitFailure = 1;
 struct DecoderToolOptions {
   std::string input;
   std::string output;  // default: <input>.ply, as draco_decoder
+  int threads = 0;     // height-field files: per-patch work on up to this many (0: all cores)
 };
 
 void PrintUsage() {
@@ -30,6 +32,8 @@ void PrintUsage() {
       "  -i <input>            input .drc file (stock Draco or hfdraco height-field).\n"
       "  -o <output>           output file (.ply, .obj, or .stl for meshes),\n"
       "                        default=<input>.ply.\n"
+      "  -threads <n>          worker threads for height-field files, default=all cores\n"
+      "                        (the same points for any count).\n"
       "\nUnknown flags and missing values are errors.\n");
 }
 
@@ -39,6 +43,15 @@ ParseResult ParseArguments(int argc, char **argv, DecoderToolOptions *options, s
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "-h" || arg == "-?" || arg == "--help") return ParseResult::kHelp;
+    if (arg == "-threads") {
+      if (i + 1 >= argc || !hftools::ParseInt(argv[i + 1], &options->threads) ||
+          options->threads < 1 || options->threads > 1024) {
+        *error = "-threads needs an integer in [1, 1024]";
+        return ParseResult::kError;
+      }
+      ++i;
+      continue;
+    }
     std::string *target = nullptr;
     if (arg == "-i") {
       target = &options->input;
@@ -100,7 +113,7 @@ int main(int argc, char **argv) {
   if (!header.ok()) return Fail(options.input + ": " + header.status().error_msg_string());
 
   const auto start = std::chrono::steady_clock::now();
-  auto decoded = hfdraco::DecodeGeometry(&buffer);
+  auto decoded = hfdraco::DecodeGeometry(&buffer, options.threads);
   const auto stop = std::chrono::steady_clock::now();
   if (!decoded.ok()) return Fail(options.input + ": " + decoded.status().error_msg_string());
   const std::unique_ptr<draco::PointCloud> geometry = std::move(decoded).value();
