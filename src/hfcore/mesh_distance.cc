@@ -152,15 +152,15 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vert
     ++parallel_depth;
   }
   BuildNode(mesh.nodes_, items, vertices, faces, 0, n, parallel_depth);
+  mesh.nodes_.shrink_to_fit();  // the reserve is a guess, and a node list can grow past it
+  mesh.vertices_ = vertices;
   mesh.triangles_.resize(n);
   ParallelForRange(n, threads, 4096, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
       const BuildItem &item = items[i];
       const MeshFace &face = faces[item.face];
-      Triangle &t = mesh.triangles_[i];
-      t.a = vertices[face[0]];
-      t.ab = vertices[face[1]] - t.a;
-      t.ac = vertices[face[2]] - t.a;
+      StoredTriangle &t = mesh.triangles_[i];
+      for (int c = 0; c < 3; ++c) t.vertex[c] = face[c];
       t.face = item.face;
       t.border = face_border[item.face];
       if (vertex_border[face[0]]) t.border |= kVertexA;
@@ -291,7 +291,7 @@ double TriangleMeshDistance::Search(const Vec3 &q, double sq_bound, uint32_t *tr
     const Node &node = nodes_[entry.node];
     if (node.count > 0) {
       for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-        const double d = SquaredDistanceToTriangle(triangles_[i], q, nullptr, nullptr);
+        const double d = SquaredDistanceToTriangle(Geometry(triangles_[i]), q, nullptr, nullptr);
         if (d < best) {
           best = d;
           *triangle = i;
@@ -330,14 +330,16 @@ MeshClosestPoint TriangleMeshDistance::ClosestPointNear(const Vec3 &q, uint32_t 
   uint32_t best = *hint < triangles_.size() ? *hint : kNoHint;
   const double bound =
       best == kNoHint ? kInfinity
-                      : SquaredDistanceToTriangle(triangles_[best], q, nullptr, nullptr);
+                      : SquaredDistanceToTriangle(Geometry(triangles_[best]), q, nullptr,
+                                                  nullptr);
   Search(q, bound, &best);
   *hint = best;
-  const Triangle &t = triangles_[best];
+  const StoredTriangle &stored = triangles_[best];
+  const Triangle t = Geometry(stored);
   uint8_t feature = 0;
   result.sq_distance = SquaredDistanceToTriangle(t, q, &result.point, &feature);
-  result.face = t.face;
-  if ((feature & t.border) != 0) {
+  result.face = stored.face;
+  if ((feature & stored.border) != 0) {
     const Vec3 offset = q - result.point;
     const Vec3 normal = t.ab.cross(t.ac);
     const double along = offset.dot(normal);
@@ -391,7 +393,7 @@ void TriangleMeshDistance::LineHits(const Vec3 &origin, const Vec3 &direction, d
       continue;
     }
     for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-      const Triangle &tri = triangles_[i];
+      const Triangle tri = Geometry(triangles_[i]);
       const Vec3 p = direction.cross(tri.ac);
       const double det = tri.ab.dot(p);
       const Vec3 normal = tri.ab.cross(tri.ac);
@@ -406,7 +408,7 @@ void TriangleMeshDistance::LineHits(const Vec3 &origin, const Vec3 &direction, d
       if (v < -kEdgeSlack || u + v > 1.0 + kEdgeSlack) continue;
       const double t = tri.ac.dot(q) * inv;
       if (t < t_min || t > t_max) continue;
-      hits->push_back({t, normal.normalized(), tri.face});
+      hits->push_back({t, normal.normalized(), triangles_[i].face});
     }
   }
 }

@@ -81,13 +81,23 @@ class TriangleMeshDistance {
                 std::vector<LineHit> *hits) const;
 
  private:
-  // One usable triangle.
-  struct Triangle {
-    Vec3 a, ab, ac;  // vertex a and the edges b - a, c - a (the rest is recomputed: less memory
-                     // traffic, and faster to build)
+  // One usable triangle as stored: its vertices by index into vertices_ (20 bytes instead of
+  // the 80 of its coordinates and edges: dragon's 871 k faces took 70 MB, a fifth of the
+  // encoder's peak), in the input face's order.
+  struct StoredTriangle {
+    uint32_t vertex[3];
     uint32_t face;   // index into the input faces
     uint8_t border;  // which edges / vertices lie on an open border (kEdge* | kVertex* bits)
   };
+  // Its geometry, made where a query needs it: vertex a and the edges b - a, c - a (the
+  // rest is recomputed), the same doubles for every query.
+  struct Triangle {
+    Vec3 a, ab, ac;
+  };
+  Triangle Geometry(const StoredTriangle &t) const {
+    const Vec3 &a = vertices_[t.vertex[0]];
+    return {a, vertices_[t.vertex[1]] - a, vertices_[t.vertex[2]] - a};
+  }
   // Boxes in float, rounded outwards: half the memory traffic, and still a lower bound.
   struct Node {
     float lo[3], hi[3];  // bounding box of the node's triangles
@@ -112,8 +122,9 @@ class TriangleMeshDistance {
   // sq_bound and leaves *triangle unchanged.
   double Search(const Vec3 &q, double sq_bound, uint32_t *triangle) const;
 
-  std::vector<Triangle> triangles_;  // in leaf order
-  std::vector<Node> nodes_;          // depth first; nodes_[0] is the root
+  PointList vertices_;                     // a copy of the input's
+  std::vector<StoredTriangle> triangles_;  // in leaf order
+  std::vector<Node> nodes_;                // depth first; nodes_[0] is the root
   size_t faces_skipped_ = 0;
 };
 
