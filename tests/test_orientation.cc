@@ -40,11 +40,13 @@ TEST(KnnGraph, ExcludesSelfEvenWithDuplicates) {
     ASSERT_EQ(graph.end(i) - graph.begin(i), 6u);
     for (uint32_t e = graph.begin(i); e < graph.end(i); ++e) {
       EXPECT_NE(graph.neighbours[e], i);
-      EXPECT_NEAR(graph.distances[e], (pts[graph.neighbours[e]] - pts[i]).norm(), 1e-6);
+      EXPECT_NEAR(hf::KnnGraph::Distance(pts, i, graph.neighbours[e]),
+                  (pts[graph.neighbours[e]] - pts[i]).norm(), 1e-6);
     }
   }
   // The copies of point 5 see each other at distance 0.
-  EXPECT_EQ(graph.distances[graph.begin(pts.size() - 1)], 0.0f);
+  EXPECT_EQ(hf::KnnGraph::Distance(pts, pts.size() - 1, graph.neighbours[graph.begin(pts.size() - 1)]),
+            0.0f);
   // Fewer points than k: every other point.
   PointList three = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
   hf::KdTree3 small(three);

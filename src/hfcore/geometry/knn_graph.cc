@@ -15,7 +15,6 @@ KnnGraph BuildKnnGraph(const PointList &points, const KdTree3 &tree, int k, int 
   graph.offsets.resize(n + 1);
   for (size_t i = 0; i <= n; ++i) graph.offsets[i] = static_cast<uint32_t>(i * per_point);
   graph.neighbours.assign(n * per_point, 0);
-  graph.distances.assign(n * per_point, 0.0f);
   if (per_point == 0) return graph;
   ParallelForRange(n, threads, 2048, [&](size_t begin, size_t end) {
     std::vector<Neighbour> found;
@@ -28,7 +27,6 @@ KnnGraph BuildKnnGraph(const PointList &points, const KdTree3 &tree, int k, int 
       for (const Neighbour &nb : found) {
         if (nb.index == i || out == stop) continue;
         graph.neighbours[out] = nb.index;
-        graph.distances[out] = static_cast<float>(std::sqrt(nb.sq_dist));
         ++out;
       }
     }

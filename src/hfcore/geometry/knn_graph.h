@@ -3,6 +3,7 @@
 #ifndef HFCORE_GEOMETRY_KNN_GRAPH_H_
 #define HFCORE_GEOMETRY_KNN_GRAPH_H_
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -17,7 +18,6 @@ struct KnnGraph {
   int k = 0;
   std::vector<uint32_t> offsets;     // size n + 1: neighbours of i are [offsets[i], offsets[i+1])
   std::vector<uint32_t> neighbours;  // point indices
-  std::vector<float> distances;      // Euclidean distances, same layout
 
   size_t size() const { return offsets.empty() ? 0 : offsets.size() - 1; }
   uint32_t begin(size_t i) const { return offsets[i]; }
@@ -26,6 +26,17 @@ struct KnnGraph {
   uint32_t count(size_t i, int limit) const {
     const uint32_t n = offsets[i + 1] - offsets[i];
     return limit < 0 || static_cast<uint32_t>(limit) >= n ? n : static_cast<uint32_t>(limit);
+  }
+  // Distance from point i to its neighbour in `slot`, as a float, recomputed from the graph's
+  // points rather than stored (dragon: 19 MB less, and only mean spacings need it): the sum
+  // of squares in the order the k-d tree's metric adds them, so the same value it found.
+  static float Distance(const PointList &points, size_t i, uint32_t neighbour) {
+    double sq = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double d = points[i][a] - points[neighbour][a];
+      sq += d * d;
+    }
+    return static_cast<float>(std::sqrt(sq));
   }
 };
 

@@ -146,7 +146,8 @@ Status OrientNormals(const PointList &points, const KnnGraph &graph,
     for (uint32_t i : queue) {
       double spacing = 0.0;
       const uint32_t count = graph.count(i, k);
-      for (uint32_t e = 0; e < count; ++e) spacing += graph.distances[graph.begin(i) + e];
+      for (uint32_t e = 0; e < count; ++e)
+        spacing += KnnGraph::Distance(points, i, graph.neighbours[graph.begin(i) + e]);
       if (count > 0) spacing /= count;
       volume += (points[i] - centroid).dot(nrm[i]) * spacing * spacing;
     }

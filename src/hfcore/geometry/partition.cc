@@ -649,7 +649,8 @@ StatusOr<Partition> PartitionPointSet(const PointList &points, const PointList &
   std::vector<double> spacing(n, 0.0);
   for (size_t i = 0; i < n; ++i) {
     const uint32_t count = graph.count(i, 3);
-    for (uint32_t e = 0; e < count; ++e) spacing[i] += graph.distances[graph.begin(i) + e];
+    for (uint32_t e = 0; e < count; ++e)
+      spacing[i] += KnnGraph::Distance(points, i, graph.neighbours[graph.begin(i) + e]);
     if (count > 0) spacing[i] /= count;
   }
   Merger merger(std::move(merge_clusters), points, spacing, options.height_field_tolerance,
