@@ -27,9 +27,10 @@ struct KnnGraph {
     const uint32_t n = offsets[i + 1] - offsets[i];
     return limit < 0 || static_cast<uint32_t>(limit) >= n ? n : static_cast<uint32_t>(limit);
   }
-  // Distance from point i to its neighbour in `slot`, as a float, recomputed from the graph's
-  // points rather than stored (dragon: 19 MB less, and only mean spacings need it): the sum
-  // of squares in the order the k-d tree's metric adds them, so the same value it found.
+  // Distance from point i to point `neighbour` (one of its neighbours), as a float. Recomputed
+  // from the graph's points rather than stored (dragon: 19 MB less; only mean spacings need
+  // it): the squares are summed in the order of the k-d tree's metric, so it is the value the
+  // search found.
   static float Distance(const PointList &points, size_t i, uint32_t neighbour) {
     double sq = 0.0;
     for (int a = 0; a < 3; ++a) {
