@@ -415,6 +415,9 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
   }
   result.cluster_of_point = std::move(partition.cluster_of_point);
   report.total_seconds = std::chrono::duration<double>(Clock::now() - t_total).count();
+  // A shared analysis was made before this call: its stages are listed, so they count too.
+  if (own_analysis == nullptr)
+    for (const StageTiming &s : analysis->stages) report.total_seconds += s.seconds;
   return result;
 }
 

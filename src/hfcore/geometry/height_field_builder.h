@@ -103,7 +103,7 @@ struct HeightFieldReport {
   ResamplingCounts resampling;       // totals (dropped cells by reason)
   std::vector<PatchReport> patches;  // in patch order (of the returned set)
   std::vector<StageTiming> stages;
-  double total_seconds = 0.0;
+  double total_seconds = 0.0;  // of all the stages listed (a shared analysis's included)
 };
 
 struct HeightFieldResult {
