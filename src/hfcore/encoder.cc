@@ -492,12 +492,18 @@ StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
       bool have_fit = false, have_smallest = false;
       for (int attempt = 0; attempt < 10; ++attempt) {
         HF_ASSIGN_OR_RETURN(RateAllocation a, AllocateForRate(curves, budget));
+        // Every pass of every patch chosen: a larger budget buys nothing, and each further
+        // attempt would encode the same stream again (a 2 M-point surface at 2 bpp: 45 whole
+        // streams per encode, a quarter of its time, single-threaded).
+        bool saturated = true;
+        for (size_t i = 0; i < n; ++i)
+          saturated = saturated && a.chosen[i] + 1 >= prepared.encodings[i].points.size();
         HF_ASSIGN_OR_RETURN(PositionSection s, AssemblePositionSection(prepared, chosen_from(a)));
         s.lambda = a.lambda;
         const double size = static_cast<double>(s.bytes.size());
         if (size <= target.value) {
           fits_budget = std::max(fits_budget, budget);
-          const bool done = target.value - size <= tolerance;
+          const bool done = target.value - size <= tolerance || saturated;
           if (!have_fit || s.bytes.size() > best_fit.bytes.size()) best_fit = std::move(s);
           have_fit = true;
           if (done) break;
