@@ -39,6 +39,13 @@ struct KnnGraph {
     }
     return static_cast<float>(std::sqrt(sq));
   }
+  // Mean Distance from point i to its first `limit` neighbours (all if < 0); 0 without any.
+  double MeanDistance(const PointList &points, size_t i, int limit) const {
+    const uint32_t n = count(i, limit);
+    double sum = 0.0;
+    for (uint32_t e = 0; e < n; ++e) sum += Distance(points, i, neighbours[begin(i) + e]);
+    return n > 0 ? sum / n : 0.0;
+  }
 };
 
 // Deterministic for any thread count.

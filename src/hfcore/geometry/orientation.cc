@@ -144,11 +144,7 @@ Status OrientNormals(const PointList &points, const KnnGraph &graph,
     centroid /= static_cast<double>(queue.size());
     double volume = 0.0;
     for (uint32_t i : queue) {
-      double spacing = 0.0;
-      const uint32_t count = graph.count(i, k);
-      for (uint32_t e = 0; e < count; ++e)
-        spacing += KnnGraph::Distance(points, i, graph.neighbours[graph.begin(i) + e]);
-      if (count > 0) spacing /= count;
+      const double spacing = graph.MeanDistance(points, i, k);
       volume += (points[i] - centroid).dot(nrm[i]) * spacing * spacing;
     }
     if (volume < 0.0) {

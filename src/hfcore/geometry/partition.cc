@@ -647,12 +647,7 @@ StatusOr<Partition> PartitionPointSet(const PointList &points, const PointList &
   // Sample spacing per point (mean distance to its 3 nearest neighbours) for the merge-time
   // height-field test.
   std::vector<double> spacing(n, 0.0);
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t count = graph.count(i, 3);
-    for (uint32_t e = 0; e < count; ++e)
-      spacing[i] += KnnGraph::Distance(points, i, graph.neighbours[graph.begin(i) + e]);
-    if (count > 0) spacing[i] /= count;
-  }
+  for (size_t i = 0; i < n; ++i) spacing[i] = graph.MeanDistance(points, i, 3);
   Merger merger(std::move(merge_clusters), points, spacing, options.height_field_tolerance,
                 options.threads);
   double angle = options.merge_angle_degrees;
