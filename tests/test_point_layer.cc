@@ -3,6 +3,7 @@
 // leaves patches to the layer.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <set>
 
@@ -15,6 +16,7 @@
 #include "hfcore/decoder.h"
 #include "hfcore/encoder.h"
 #include "hfcore/geometry/neighbours.h"
+#include "hfcore/point_layer.h"
 #include "util/surfaces.h"
 
 namespace {
@@ -219,6 +221,59 @@ TEST(PointLayerPatches, DroppedPatchesLeaveAValidSection) {
   for (size_t i = 0; i < expected.size(); ++i)
     worst = std::max(worst, (points.value()[i] - expected[i]).norm());
   EXPECT_LT(worst, 1e-5);
+}
+
+}  // namespace
+
+// ChoosePointLayer (hfcore/point_layer.h): over its byte cap the layer first takes coarser
+// cells (up to two octaves) with every point, and only then leaves the nearest points out.
+namespace {
+
+TEST(PointLayerChoice, OverTheCapCellsGrowBeforePointsAreLeftOut) {
+  const hftest::SampledSurface torus = hftest::SampleTorus(1.0, 0.35, 0.05);
+  hf::CodecOptions options;
+  auto prepared = hf::PrepareHeightField(torus.points, &torus.normals, options);
+  ASSERT_TRUE(prepared.ok()) << prepared.status().message();
+  const hf::PreparedHeightField &full = prepared.value();
+  std::vector<uint32_t> patch_of_point;
+  const hf::PointList resampled = hf::ReconstructPoints(full.patches, &patch_of_point);
+  // 2,000 points far off the torus (above and below it): nothing carries them.
+  hf::PointList input = torus.points;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.5, 1.5), side(0.0, 1.0);
+  const size_t outliers = 2000;
+  for (size_t i = 0; i < outliers; ++i)
+    input.emplace_back(u(rng), u(rng), (side(rng) < 0.5 ? -1.0 : 1.0) * (1.0 + 0.5 * side(rng)));
+  const double lambda = 1048576.0;  // cells of 2^-7 (8 / sqrt(lambda))
+  ASSERT_EQ(hf::LayerStepExponent(lambda, full.stream), -7);
+
+  auto choose = [&](size_t max_bytes) {
+    auto choice = hf::ChoosePointLayer(full.stream, input, full.patches, resampled,
+                                       patch_of_point, lambda, max_bytes, 2);
+    EXPECT_TRUE(choice.ok()) << choice.status().message();
+    return choice.ok() ? std::move(choice).value() : hf::PointLayerChoice();
+  };
+  const hf::PointLayerChoice free = choose(SIZE_MAX);
+  EXPECT_EQ(free.uncovered, outliers);
+  EXPECT_EQ(free.chosen, outliers);
+  EXPECT_EQ(free.step_exponent, -7);
+
+  // A cap 10 % under: an octave or two coarser, every point still in, and within the cap.
+  const size_t cap = free.section.size() * 9 / 10;
+  const hf::PointLayerChoice coarser = choose(cap);
+  EXPECT_EQ(coarser.chosen, outliers);
+  EXPECT_GE(coarser.step_exponent, -6);
+  EXPECT_LE(coarser.step_exponent, -5);
+  EXPECT_LE(coarser.section.size(), cap);
+  EXPECT_EQ(coarser.decoded.size(), outliers);
+
+  // A third of the bytes: two octaves are not enough, so points go, at the coarsest cells.
+  const size_t tight = free.section.size() / 3;
+  const hf::PointLayerChoice fewer = choose(tight);
+  EXPECT_EQ(fewer.step_exponent, -5);
+  EXPECT_GT(fewer.chosen, 0u);
+  EXPECT_LT(fewer.chosen, outliers);
+  EXPECT_LE(fewer.section.size(), tight);
 }
 
 }  // namespace

@@ -1,5 +1,8 @@
+#include <array>
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -265,8 +268,80 @@ TEST(Syntax, PerPatchWaveletLevelsRoundTripAndAreCheckedAgainstTheStream) {
   EXPECT_FALSE(hf::ParseStreamHeader(&rf, &p4).ok());
 }
 
+// Version 6: origins in the bits of the patches' range per axis, from the smallest; version 5
+// streams (origin_bits each, from 0) are still read; an axis wider than origin_bits, or an
+// origin past 2^origin_bits, is corrupt.
+TEST(Syntax, OriginRangesRoundTripWithFewerBitsAndAreChecked) {
+  std::vector<hf::PatchHeader> patches(3);
+  patches[0].origin = {70000, 5, 131071};
+  patches[1].origin = {70100, 5, 131000};
+  patches[2].origin = {70003, 5, 131070};
+  for (hf::PatchHeader &p : patches) p.width = p.height = 4;
+  size_t bits[2] = {0, 0};
+  for (int version : {5, 6}) {
+    hf::StreamHeader s = SampleStreamHeader();  // origin_bits 17
+    s.version = static_cast<uint8_t>(version);
+    s.num_patches = 3;
+    hf::FitOriginRanges(patches, &s);
+    hf::BitWriter w;
+    hf::WriteStreamHeader(s, &w);
+    const size_t stream_bits = w.bit_count();
+    for (const hf::PatchHeader &p : patches) hf::WritePatchHeader(s, p, &w);
+    bits[version - 5] = w.bit_count() - stream_bits;
+    hf::BitReader r(w.bytes().data(), w.bytes().size());
+    hf::StreamHeader s2;
+    ASSERT_TRUE(hf::ParseStreamHeader(&r, &s2).ok()) << "version " << version;
+    for (const hf::PatchHeader &p : patches) {
+      hf::PatchHeader p2;
+      ASSERT_TRUE(hf::ParsePatchHeader(s2, &r, &p2).ok()) << "version " << version;
+      EXPECT_EQ(p2.origin, p.origin) << "version " << version;
+    }
+    if (version == 6) {
+      EXPECT_EQ(s2.origin_base, (std::array<uint32_t, 3>{70000, 5, 131000}));
+      EXPECT_EQ(s2.origin_axis_bits, (std::array<uint8_t, 3>{7, 0, 7}));
+    }
+  }
+  // 3 patches x 3 axes x 17 bits against 3 x (7 + 0 + 7).
+  EXPECT_EQ(bits[0] - bits[1], 3u * (3 * 17 - 14));
+
+  hf::StreamHeader s = SampleStreamHeader();
+  s.num_patches = 1;
+  s.origin_base = {131071, 0, 0};  // the largest 17-bit origin, plus up to 2^4 - 1
+  s.origin_axis_bits = {4, 0, 0};
+  hf::PatchHeader p;
+  p.origin = {131071 + 3, 0, 0};
+  p.width = p.height = 4;
+  hf::BitWriter w;
+  hf::WriteStreamHeader(s, &w);
+  hf::WritePatchHeader(s, p, &w);
+  hf::BitReader r(w.bytes().data(), w.bytes().size());
+  hf::StreamHeader s2;
+  ASSERT_TRUE(hf::ParseStreamHeader(&r, &s2).ok());
+  hf::PatchHeader p2;
+  const hf::Status past = hf::ParsePatchHeader(s2, &r, &p2);
+  EXPECT_FALSE(past.ok());
+  EXPECT_NE(past.message().find("origin out of range"), std::string::npos) << past.message();
+
+  // Axis bits are 5 bits after the 17-bit base: 18 > 17 is corrupt.
+  hf::StreamHeader wide = SampleStreamHeader();
+  wide.origin_axis_bits = {17, 17, 17};
+  hf::BitWriter ww;
+  hf::WriteStreamHeader(wide, &ww);
+  std::vector<uint8_t> bytes = ww.bytes();
+  // version 8, mode 2, levels 4, flags 2, box 96, exponent 8, origin_bits 5, base 17 = bit 142
+  const size_t at = 8 + 2 + 4 + 2 + 96 + 8 + 5 + 17;
+  for (size_t b = at; b < at + 5; ++b) bytes[b / 8] &= static_cast<uint8_t>(~(0x80u >> (b % 8)));
+  bytes[(at + 0) / 8] |= static_cast<uint8_t>(0x80u >> ((at + 0) % 8));  // 10010 = 18
+  bytes[(at + 3) / 8] |= static_cast<uint8_t>(0x80u >> ((at + 3) % 8));
+  hf::BitReader rw(bytes.data(), bytes.size());
+  hf::StreamHeader out;
+  const hf::Status status = hf::ParseStreamHeader(&rw, &out);
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("origin bits"), std::string::npos) << status.message();
+}
+
 TEST(Syntax, UnknownVersionsAndMantissaBitsAreRejected) {
-  for (int version : {1, 6}) {
+  for (int version : {1, 7}) {
     hf::StreamHeader s = SampleStreamHeader();
     s.version = static_cast<uint8_t>(version);
     hf::BitWriter w;

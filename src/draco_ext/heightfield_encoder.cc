@@ -389,6 +389,11 @@ class QualityMeter {
 
  private:
   static constexpr size_t kSamples = 40000;  // per direction; an estimate of the full count
+  // Without a mesh, the original's side: far more, as its error is heavy-tailed where no
+  // surface fits (airborne LiDAR's vegetation: 1 % of the samples carry 84 % of it at 8 bpp),
+  // so that a subsample ranks the trials' cuts differently from the full count (autzen_lidar,
+  // all 110,000 samples: E_rms 1.062 where 40,000 said 1.024).
+  static constexpr size_t kReverseSamples = size_t{1} << 17;
   hf::MlsOptions mls_;
   hf::MlsSurface original_;
   const hf::TriangleMeshDistance *mesh_;
@@ -398,7 +403,8 @@ class QualityMeter {
   const hf::SurfaceSampleSet &OriginalSamples(hf::MlsSampling sampling) const {
     const int k = sampling == hf::MlsSampling::kSurfaceSamples ? 0 : 1;
     std::call_once(sampled_[k], [&] {
-      samples_[k] = hf::SampleSurface(original_, sampling, threads_, kSamples);
+      samples_[k] = hf::SampleSurface(original_, sampling, threads_,
+                                      mesh_ == nullptr ? kReverseSamples : kSamples);
     });
     return samples_[k];
   }
@@ -605,7 +611,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   // geometry section, so that the positions it reports (and maps attributes onto) are
   // exactly the decoder's.
   const hf::PreparedHeightField *prepared = &full;
-  hf::PreparedHeightField reduced;
+  hf::PreparedHeightField reduced[2];  // patch sets with small patches dropped (trials)
   hf::PreparedHeightField leveled;  // `prepared` with wavelet levels chosen per patch
   hf::GeometrySection geometry;
   std::vector<uint32_t> patch_of_point;
@@ -800,15 +806,19 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     // Patches of a few points that cost more, frame, mask and heights, than their points
     // would in the layer (at its measured bits per point, or a guess) can go. Up to 256
     // points: autzen_lidar at 8 bpp, E_rms 1.15 with 64, 0.96 with 256 (the same with 1024).
-    // The price of a bit only estimates what the patch's surface is worth, so the file with
-    // them dropped is measured against the one with all patches, and the better kept.
+    // The price of a bit only estimates what a patch's surface is worth, and the file's error
+    // turns on how many go (autzen_lidar at 4 bpp: 2.30 with all, 1.86 with 621 dropped,
+    // 1.47 with 815), so the sets are measured: those whose layer cost is below their patch
+    // cost (ratio 1); then, if that was better than all patches, those below 1.3 times it,
+    // 1.3^2 times, ... while each is better, else below 0.7 times, 0.7^2, ...
     constexpr uint32_t kMaxDroppedPatchPoints = 256;
+    constexpr int kMaxDropAttempts = 4;
     const double step = std::ldexp(1.0, hf::LayerStepExponent(lambda, full.stream));
     const double layer_bits_per_point =
         layer.decoded.empty() ? hf::kLayerBitsPerPointGuess : layer.bits_per_point;
-    std::vector<uint8_t> drop(full.patches.patches.size(), 0);
-    size_t dropped = 0;
-    for (size_t i = 0; i < drop.size(); ++i) {
+    // Layer cost over patch cost per patch (infinite: never dropped).
+    std::vector<double> cost_ratio(full.patches.patches.size(), INFINITY);
+    for (size_t i = 0; i < cost_ratio.size(); ++i) {
       const hf::Patch &patch = full.patches.patches[i];
       if (patch.source_points > kMaxDroppedPatchPoints) continue;
       double wavelet_bits = 0, distortion = 0;
@@ -823,65 +833,117 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       const double patch_cost =
           hf::PatchSideBits(full, i) + wavelet_bits + lambda * distortion * per_point;
       const double layer_cost = n * (layer_bits_per_point + lambda * 0.25 * step * step);
-      drop[i] = layer_cost < patch_cost;
-      dropped += drop[i];
+      cost_ratio[i] = layer_cost / patch_cost;
     }
-    if (dropped > 0 && dropped < drop.size()) {
-      const bool all_met = section.target_met;
-      const double all_error = measure();
-      Outcome with_all = keep();
+    auto drop_set = [&](double threshold, size_t *count) {
+      std::vector<uint8_t> drop(cost_ratio.size(), 0);
+      *count = 0;
+      for (size_t i = 0; i < drop.size(); ++i) {
+        drop[i] = cost_ratio[i] < threshold;
+        *count += drop[i];
+      }
+      return drop;
+    };
+    // Two fields for the sets tried: the best so far and the one being tried.
+    hf::PreparedHeightField *best_reduced = nullptr;
+    std::vector<uint8_t> tried;  // the last set measured
+    double threshold = 1.0, factor = 1.0;  // factor: 1.3 (more go) or 0.7 (fewer), once set
+    for (int attempt = 0; attempt < kMaxDropAttempts; ++attempt) {
+      if (attempt > 0) threshold *= factor;
+      size_t dropped = 0;
+      const std::vector<uint8_t> drop = drop_set(threshold, &dropped);
+      if (dropped == 0 || dropped == drop.size()) break;
+      if (drop == tried) continue;
+      tried = drop;
+      const bool current_met = section.target_met;
+      if (error < 0) error = measure();
+      const double current_error = error;
+      Outcome current = keep();
+      hf::PreparedHeightField *slot = best_reduced == &reduced[0] ? &reduced[1] : &reduced[0];
+      // The slot's earlier field is gone: so are the cuts remembered for it.
+      allocations.erase(std::remove_if(allocations.begin(), allocations.end(),
+                                       [&](const AllocationMemo &m) { return m.prepared == slot; }),
+                        allocations.end());
       auto reduced_or = hf::DropPatches(full, drop);
       if (!reduced_or.ok()) return ToDracoStatus(reduced_or.status());
-      reduced = std::move(reduced_or).value();
-      DRACO_RETURN_IF_ERROR(use_patches(&reduced));
+      *slot = std::move(reduced_or).value();
+      DRACO_RETURN_IF_ERROR(use_patches(slot));
       layer = no_layer;
       DRACO_RETURN_IF_ERROR(cut());
       DRACO_RETURN_IF_ERROR(cut_with_layer(0));
       const double reduced_error = measure();
-      const bool better = Improves(section.target_met, reduced_error, all_met, all_error);
+      const bool better = Improves(section.target_met, reduced_error, current_met, current_error);
+      if (attempt == 0) factor = better ? 1.3 : 0.7;
       if (options.log) {
         char line[200];
         std::snprintf(line, sizeof(line),
-                      "  point layer: %zu small patches dropped -> %s %.3f units (all patches "
-                      "%.3f): %s",
+                      "  point layer: %zu small patches dropped -> %s %.3f units (before %.3f; "
+                      "layer %zu of %zu uncovered points): %s",
                       dropped, measure_name, reduced_error / (1e-4 * diagonal),
-                      all_error / (1e-4 * diagonal), better ? "dropped" : "kept");
+                      current_error / (1e-4 * diagonal), layer.chosen, layer.uncovered,
+                      better ? "dropped" : "kept");
         options.log(line);
       }
-      if (!better) DRACO_RETURN_IF_ERROR(restore(&with_all));
-      error = better ? reduced_error : all_error;
+      if (better) {
+        best_reduced = slot;
+        error = reduced_error;
+      } else {
+        DRACO_RETURN_IF_ERROR(restore(&current));
+        if (attempt > 0) break;
+      }
     }
   }
   if (pass.trials && !lossless && !quality_target && !layer.decoded.empty()) {
-    // The layer's cells an octave finer: the MLS kernel's averaging, which the cell side
-    // counts on, weighs less where the layer's points are dense (autzen_lidar at 8 bpp).
+    // The layer's cell side, an octave at a time from the price's: finer while that measures
+    // better (the MLS kernel's averaging, which the price counts on, weighs less where the
+    // layer's points are dense: autzen_lidar at 3 bpp, cells 2 -> 1, E_rms 2.41 -> 2.16),
+    // else coarser while that does. Each step is a cut in the same budget, measured.
     if (error < 0) error = measure();
-    const bool met = section.target_met;
-    Outcome coarse = keep();
-    DRACO_RETURN_IF_ERROR(use_patches(coarse.prepared));
-    layer = no_layer;
-    DRACO_RETURN_IF_ERROR(cut());
-    DRACO_RETURN_IF_ERROR(cut_with_layer(-1));
-    const double fine_error = measure();
-    const bool better = Improves(section.target_met, fine_error, met, error);
-    if (options.log) {
-      char line[200];
-      std::snprintf(line, sizeof(line),
-                    "  point layer: cells %.3g -> %s %.3f units, %.3g -> %.3f: %s",
-                    std::ldexp(1.0, coarse.layer.step_exponent), measure_name,
-                    error / (1e-4 * diagonal), layer.decoded.empty() ? 0.0 : std::ldexp(1.0, layer.step_exponent),
-                    fine_error / (1e-4 * diagonal), better ? "finer" : "kept");
-      options.log(line);
+    int offset = 0;
+    for (int direction : {-1, 1}) {
+      for (int step = 1; step <= 3; ++step) {
+        if (direction > 0 && offset != 0) break;  // finer won: no coarser trial
+        const bool met = section.target_met;
+        Outcome kept = keep();
+        DRACO_RETURN_IF_ERROR(use_patches(kept.prepared));
+        layer = no_layer;
+        DRACO_RETURN_IF_ERROR(cut());
+        DRACO_RETURN_IF_ERROR(cut_with_layer(offset + direction));
+        // Over the layer's cap the cells grow back (ChoosePointLayer): the same layer again.
+        if (layer.section == kept.layer.section) {
+          DRACO_RETURN_IF_ERROR(restore(&kept));
+          break;
+        }
+        const double trial_error = layer.decoded.empty() ? INFINITY : measure();
+        const bool better = Improves(section.target_met, trial_error, met, error);
+        if (options.log) {
+          char line[200];
+          std::snprintf(line, sizeof(line),
+                        "  point layer: cells %.3g -> %s %.3f units, %.3g -> %.3f: %s",
+                        std::ldexp(1.0, kept.layer.step_exponent), measure_name,
+                        error / (1e-4 * diagonal),
+                        layer.decoded.empty() ? 0.0 : std::ldexp(1.0, layer.step_exponent),
+                        trial_error / (1e-4 * diagonal),
+                        better ? (direction < 0 ? "finer" : "coarser") : "kept");
+          options.log(line);
+        }
+        if (!better) {
+          DRACO_RETURN_IF_ERROR(restore(&kept));
+          break;
+        }
+        offset += direction;
+        error = trial_error;
+      }
     }
-    if (!better) DRACO_RETURN_IF_ERROR(restore(&coarse));
   }
   if (pass.trials && !lossless && !quality_target && section.lambda > 0) {
     // Last, with patches and layer settled: wavelet levels per patch at the cut's price of a
     // bit (small grids at low rates code better with fewer: armadillo_50k at 0.5 bpp,
     // e_mesh_sym 20.77 with 4 levels everywhere, 19.90 chosen). Before the small patches are
     // weighed against the layer it would keep patches that are better dropped (autzen_lidar
-    // at 8 bpp: E_rms 0.90 -> 1.25). Kept if the cut in the same budget decodes closer to the
-    // resampled heights (the squared error, measured).
+    // at 8 bpp: E_rms 0.90 -> 1.25). Kept if the cut in the same budget measures better:
+    // against a mesh, closer to the resampled heights (their squared error); else by the
+    // file's error (below).
     size_t changed = 0;
     auto levels_or = hf::ChooseWaveletLevels(*prepared, section.lambda, options.threads, &changed);
     if (!levels_or.ok()) return ToDracoStatus(levels_or.status());
@@ -892,22 +954,28 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       return sum;
     };
     if (changed > 0) {
-      const double all_levels_error = height_error();
+      // Without a mesh the layer's points weigh in, which the heights' error does not see:
+      // the file's error decides (autzen_lidar at 8 bpp: E_rms 1.077 per patch, 1.063 kept).
+      const bool by_measure = !(points_metric && in.mesh != nullptr);
+      if (by_measure && error < 0) error = measure();
+      const double all_levels_error = by_measure ? error : height_error();
       const bool met = section.target_met;
       Outcome all_levels = keep();
       leveled = std::move(levels_or).value();
       DRACO_RETURN_IF_ERROR(use_patches(&leveled));
       DRACO_RETURN_IF_ERROR(cut());
-      const double fewer_error = height_error();
+      const double fewer_error = by_measure ? measure() : height_error();
       const bool better = Improves(section.target_met, fewer_error, met, all_levels_error);
       if (options.log) {
         char line[200];
+        const double unit = by_measure ? 1e-4 * diagonal : 1.0;
         std::snprintf(line, sizeof(line),
-                      "  wavelet levels: %zu of %zu patches with fewer -> height error %.4g "
+                      "  wavelet levels: %zu of %zu patches with fewer -> %s %.4g%s "
                       "(all %d levels %.4g): %s",
-                      changed, leveled.patches.patches.size(), fewer_error,
-                      static_cast<int>(leveled.stream.wavelet_levels), all_levels_error,
-                      better ? "per patch" : "kept");
+                      changed, leveled.patches.patches.size(),
+                      by_measure ? measure_name : "height error", fewer_error / unit,
+                      by_measure ? " units" : "", static_cast<int>(leveled.stream.wavelet_levels),
+                      all_levels_error / unit, better ? "per patch" : "kept");
         options.log(line);
       }
       if (better) {

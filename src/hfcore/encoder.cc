@@ -210,6 +210,7 @@ Status WriteGeometrySection(PreparedHeightField *prepared) {
     std::nth_element(exponents.begin(), exponents.begin() + exponents.size() / 2, exponents.end());
     out.stream.cell_exponent_base = static_cast<int8_t>(exponents[exponents.size() / 2]);
   }
+  FitOriginRanges(out.headers, &out.stream);
   BitWriter header;
   WriteStreamHeader(out.stream, &header);
   out.stream_header_bits = header.bit_count();

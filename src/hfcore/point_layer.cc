@@ -97,8 +97,8 @@ StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const Po
     step_exponent = std::max(reach_exponent - kMaxLayerAxisBits + 2,
                              std::min(reach_exponent + 1, step_exponent));
     step_exponent = std::max(-128, std::min(127, step_exponent));
-    const double step = std::ldexp(1.0, step_exponent);
-    const double quantization_sq = 0.25 * step * step;
+    double step = std::ldexp(1.0, step_exponent);
+    double quantization_sq = 0.25 * step * step;
     // Bits per point of a kd-tree over N points in C cells: about log2(C / N) + 2 per point
     // for spread points; measured and refined once.
     const double cells = std::pow(extent / step, 3.0);
@@ -108,7 +108,13 @@ StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const Po
     std::stable_sort(uncovered.begin(), uncovered.end(),
                      [](const Uncovered &a, const Uncovered &b) { return a.sq_dist > b.sq_dist; });
     size_t keep = uncovered.size();
-    for (int round = 0; round < 6; ++round) {
+    // Over the cap, the cells first grow (up to two octaves, each about 3 bits less per
+    // point): a point left out costs its whole distance, which for the points of small
+    // patches dropped to the layer is far more than a coarser cell's error (autzen_lidar at
+    // 4 bpp, 815 patches dropped: 7,117 of 17,877 points left out, E_rms 1.86 -> 6.1).
+    constexpr int kMaxCoarsening = 2;
+    int coarsened = 0;
+    for (int round = 0; round < 6 + kMaxCoarsening; ++round) {
       chosen.clear();
       for (size_t k = 0; k < keep; ++k) {
         const Uncovered &u = uncovered[k];
@@ -118,6 +124,14 @@ StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const Po
       if (chosen.empty()) break;
       HF_ASSIGN_OR_RETURN(choice.section, EncodePointLayer(stream, chosen, step_exponent));
       if (choice.section.size() > max_bytes) {
+        if (coarsened < kMaxCoarsening && step_exponent < std::min(127, reach_exponent + 1)) {
+          ++coarsened;
+          ++step_exponent;
+          step = std::ldexp(1.0, step_exponent);
+          quantization_sq = 0.25 * step * step;
+          bits_per_point = std::max(4.0, bits_per_point - 3.0);
+          continue;
+        }
         // Fewer points, in proportion (a little under, as sparser points cost more each).
         keep = static_cast<size_t>(0.9 * static_cast<double>(chosen.size()) *
                                    static_cast<double>(max_bytes) /

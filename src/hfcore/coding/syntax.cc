@@ -34,7 +34,9 @@ int32_t ReadSigned(BitReader *r, int bits) {
 
 int MinPatchHeaderBits(const StreamHeader &s) {
   const int exponent_bits = s.version >= 3 ? 1 : 8;
-  return 3 * s.origin_bits + 2 + 3 * s.rotation_bits + s.cell_mantissa_bits + exponent_bits + 2 * 6;
+  int origin_bits = 0;
+  for (int a = 0; a < 3; ++a) origin_bits += OriginAxisBits(s, a);
+  return origin_bits + 2 + 3 * s.rotation_bits + s.cell_mantissa_bits + exponent_bits + 2 * 6;
 }
 
 double QuaternionScale(const StreamHeader &s) {
@@ -42,6 +44,30 @@ double QuaternionScale(const StreamHeader &s) {
 }
 
 }  // namespace
+
+int OriginAxisBits(const StreamHeader &s, int a) {
+  if (s.version < kFirstVersionWithOriginRanges) return s.origin_bits;
+  return s.origin_axis_bits[a] < s.origin_bits ? s.origin_axis_bits[a] : s.origin_bits;
+}
+
+uint32_t OriginBase(const StreamHeader &s, int a) {
+  return s.version < kFirstVersionWithOriginRanges ? 0 : s.origin_base[a];
+}
+
+void FitOriginRanges(const std::vector<PatchHeader> &headers, StreamHeader *s) {
+  if (s->version < kFirstVersionWithOriginRanges) return;
+  for (int a = 0; a < 3; ++a) {
+    uint32_t lowest = 0, highest = 0;
+    for (const PatchHeader &h : headers) {
+      if (&h == &headers.front() || h.origin[a] < lowest) lowest = h.origin[a];
+      if (&h == &headers.front() || h.origin[a] > highest) highest = h.origin[a];
+    }
+    int bits = 0;
+    while (bits < 31 && (uint64_t{1} << bits) <= uint64_t{highest} - lowest) ++bits;
+    s->origin_base[a] = lowest;
+    s->origin_axis_bits[a] = static_cast<uint8_t>(bits);
+  }
+}
 
 void WriteStreamHeader(const StreamHeader &h, BitWriter *w) {
   w->WriteBits(h.version, 8);
@@ -52,6 +78,12 @@ void WriteStreamHeader(const StreamHeader &h, BitWriter *w) {
   for (float f : h.box_min) w->WriteBits(FloatBits(f), 32);
   WriteSigned(w, h.origin_exponent, 8);
   w->WriteBits(h.origin_bits, 5);
+  if (h.version >= kFirstVersionWithOriginRanges) {
+    for (int a = 0; a < 3; ++a) {
+      w->WriteBits(h.origin_base[a], h.origin_bits);
+      w->WriteBits(static_cast<uint32_t>(OriginAxisBits(h, a)), 5);
+    }
+  }
   w->WriteBits(h.rotation_bits, 5);
   WriteSigned(w, h.height_min_exponent, 8);
   if (h.version >= 3) {
@@ -81,6 +113,16 @@ Status ParseStreamHeader(BitReader *r, StreamHeader *h) {
   for (float &f : h->box_min) f = BitsFloat(r->ReadBits(32));
   h->origin_exponent = static_cast<int8_t>(ReadSigned(r, 8));
   h->origin_bits = static_cast<uint8_t>(r->ReadBits(5));
+  bool origin_ranges_ok = true;
+  h->origin_base = {0, 0, 0};
+  h->origin_axis_bits = {h->origin_bits, h->origin_bits, h->origin_bits};
+  if (h->version >= kFirstVersionWithOriginRanges) {
+    for (int a = 0; a < 3; ++a) {
+      h->origin_base[a] = r->ReadBits(h->origin_bits);
+      h->origin_axis_bits[a] = static_cast<uint8_t>(r->ReadBits(5));
+      origin_ranges_ok = origin_ranges_ok && h->origin_axis_bits[a] <= h->origin_bits;
+    }
+  }
   h->rotation_bits = static_cast<uint8_t>(r->ReadBits(5));
   h->height_min_exponent = static_cast<int8_t>(ReadSigned(r, 8));
   h->cell_mantissa_bits = kMaxCellMantissaBits;
@@ -99,6 +141,8 @@ Status ParseStreamHeader(BitReader *r, StreamHeader *h) {
     if (!std::isfinite(f)) return CorruptData("height-field stream header: non-finite box");
   if (h->origin_bits < 1 || h->origin_bits > 31 || h->rotation_bits < 4 || h->rotation_bits > 24)
     return CorruptData("height-field stream header: bad quantization bits");
+  if (!origin_ranges_ok)
+    return CorruptData("height-field stream header: more origin bits on an axis than in all");
   if (h->cell_mantissa_bits > kMaxCellMantissaBits)
     return CorruptData("height-field stream header: bad cell mantissa bits");
   if (patches > kMaxPatches) return CorruptData("height-field stream header: too many patches");
@@ -158,7 +202,7 @@ Status ParsePointLayerHeader(BitReader *r, PointLayerHeader *h) {
 }
 
 void WritePatchHeader(const StreamHeader &s, const PatchHeader &h, BitWriter *w) {
-  for (uint32_t o : h.origin) w->WriteBits(o, s.origin_bits);
+  for (int a = 0; a < 3; ++a) w->WriteBits(h.origin[a] - OriginBase(s, a), OriginAxisBits(s, a));
   w->WriteBits(h.rotation_largest, 2);
   for (int32_t q : h.rotation) WriteSigned(w, q, s.rotation_bits);
   w->WriteBits(h.cell_mantissa, s.cell_mantissa_bits);
@@ -173,7 +217,12 @@ void WritePatchHeader(const StreamHeader &s, const PatchHeader &h, BitWriter *w)
 }
 
 Status ParsePatchHeader(const StreamHeader &s, BitReader *r, PatchHeader *h) {
-  for (uint32_t &o : h->origin) o = r->ReadBits(s.origin_bits);
+  bool origin_in_range = true;
+  for (int a = 0; a < 3; ++a) {
+    const uint64_t o = uint64_t{OriginBase(s, a)} + r->ReadBits(OriginAxisBits(s, a));
+    origin_in_range = origin_in_range && o < (uint64_t{1} << s.origin_bits);
+    h->origin[a] = static_cast<uint32_t>(o);
+  }
   h->rotation_largest = static_cast<uint8_t>(r->ReadBits(2));
   for (int32_t &q : h->rotation) q = ReadSigned(r, s.rotation_bits);
   h->cell_mantissa = static_cast<uint16_t>(r->ReadBits(s.cell_mantissa_bits));
@@ -189,6 +238,7 @@ Status ParsePatchHeader(const StreamHeader &s, BitReader *r, PatchHeader *h) {
   const uint64_t hgt = r->ReadExpGolomb(5) + 1;
   const uint64_t fewer_levels = s.per_patch_levels ? r->ReadExpGolomb(0) : 0;
   if (!r->ok()) return CorruptData("patch header is truncated");
+  if (!origin_in_range) return CorruptData("patch header: origin out of range");
   if (fewer_levels > s.wavelet_levels)
     return CorruptData("patch header: more wavelet levels than the stream allows");
   h->wavelet_levels = static_cast<uint8_t>(s.wavelet_levels - fewer_levels);

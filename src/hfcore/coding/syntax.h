@@ -24,9 +24,13 @@ namespace hf {
 //    patch carries. Versions 2 and 3 have none.
 // 5: wavelet levels may be set per patch (StreamHeader::per_patch_levels, PatchHeader::
 //    wavelet_levels): the rate allocation gives small grids at low rates fewer levels.
-constexpr uint8_t kHeightFieldSyntaxVersion = 5;
+// 6: patch origins are coded per axis from the patches' smallest one, in the bits their range
+//    needs (StreamHeader::origin_base, origin_axis_bits), not in origin_bits each over a box
+//    three times the largest extent: the same origins in 5-12 bits less per patch.
+constexpr uint8_t kHeightFieldSyntaxVersion = 6;
 constexpr uint8_t kFirstVersionWithPointLayer = 4;
 constexpr uint8_t kFirstVersionWithPatchLevels = 5;
+constexpr uint8_t kFirstVersionWithOriginRanges = 6;
 constexpr uint8_t kOldestReadableSyntaxVersion = 2;
 constexpr int kMaxCellMantissaBits = 12;
 
@@ -68,6 +72,11 @@ struct StreamHeader {
   std::array<float, 3> box_min = {0, 0, 0};  // origins are coded relative to this corner
   int8_t origin_exponent = 0;          // origin quantum = 2^origin_exponent
   uint8_t origin_bits = 16;            // bits per quantized origin coordinate (1..31)
+  // Version 6: a patch's origin on axis a is origin_base[a] plus a value of
+  // OriginAxisBits(a) bits (FitOriginRanges sets both from the patches); before, origin_bits
+  // bits from 0. Axis bits above origin_bits act as origin_bits.
+  std::array<uint32_t, 3> origin_base = {0, 0, 0};
+  std::array<uint8_t, 3> origin_axis_bits = {31, 31, 31};
   uint8_t rotation_bits = 14;          // bits per quantized quaternion component (4..24)
   int8_t height_min_exponent = 0;      // finest bit plane: threshold 2^height_min_exponent
   // Version 3: bits of the cell sizes' mantissas (0..12) and the exponent they are coded from.
@@ -100,6 +109,12 @@ inline int PatchWaveletLevels(const StreamHeader &s, const PatchHeader &h) {
   return s.per_patch_levels ? h.wavelet_levels : s.wavelet_levels;
 }
 Status ParsePatchHeader(const StreamHeader &s, BitReader *r, PatchHeader *h);
+// Bits of a patch origin's coordinate on axis a, and the value they are added to.
+int OriginAxisBits(const StreamHeader &s, int a);
+uint32_t OriginBase(const StreamHeader &s, int a);
+// Version 6: origin_base and origin_axis_bits just cover the origins of `headers` (every
+// origin then costs the bits of the patches' range on each axis). Earlier versions: no-op.
+void FitOriginRanges(const std::vector<PatchHeader> &headers, StreamHeader *s);
 
 // Per patch, in the position section: where its embedded wavelet stream stops.
 struct WaveletStreamHeader {
