@@ -892,6 +892,14 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
         if (attempt > 0) break;
       }
     }
+    // The set not kept is freed for the trials below (autzen_lidar at 8 bpp: peak 389 -> 368 MB).
+    for (hf::PreparedHeightField &r : reduced) {
+      if (&r == prepared) continue;
+      allocations.erase(std::remove_if(allocations.begin(), allocations.end(),
+                                       [&](const AllocationMemo &m) { return m.prepared == &r; }),
+                        allocations.end());
+      r = hf::PreparedHeightField();
+    }
   }
   if (pass.trials && !lossless && !quality_target && !layer.decoded.empty()) {
     // The layer's cell side, an octave at a time from the price's: finer while that measures
