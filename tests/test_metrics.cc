@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "draco/io/point_cloud_io.h"
+#include "hfcore/colour_metrics.h"
 #include "hfcore/metrics.h"
 #include "util/surfaces.h"
 #include "util/test_env.h"
@@ -253,6 +254,80 @@ TEST(Metrics, TinyDecodedSetFallsBackToPointDistances) {
   EXPECT_NEAR(e.hausdorff_decoded_to_original, 0.1, 0.03);
 }
 
+// --- Colour PSNR (hfcore/colour_metrics.h) ---
+
+// A gradient in R and B over the plane, a checkerboard in G.
+PointList PlaneColours(const PointList &points) {
+  PointList rgb(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const bool dark = (static_cast<int>(std::floor(points[i].x() * 8)) +
+                       static_cast<int>(std::floor(points[i].y() * 8))) % 2 == 0;
+    rgb[i] = Vec3(240.0 * points[i].x(), dark ? 40.0 : 200.0, 240.0 * points[i].y());
+  }
+  return rgb;
+}
+
+TEST(ColourMetrics, Bt709AndExactErrors) {
+  // White and black are Y = 255 / 0 with neutral chroma; pure red has Cr = 255.5 - 0.5.
+  EXPECT_NEAR(hf::Bt709YCbCr(Vec3(255, 255, 255))[0], 255.0, 1e-9);
+  EXPECT_NEAR(hf::Bt709YCbCr(Vec3(255, 255, 255))[1], 128.0, 1e-9);
+  EXPECT_NEAR(hf::Bt709YCbCr(Vec3(0, 0, 0))[2], 128.0, 1e-9);
+  EXPECT_NEAR(hf::Bt709YCbCr(Vec3(255, 0, 0))[2], 255.5, 1e-3);
+
+  const PointList plane = hftest::SamplePlane(1.0, 0.02, 0.0).points;
+  const PointList rgb = PlaneColours(plane);
+  auto same = hf::ComputeColourErrors(plane, rgb, plane, rgb, 2);
+  ASSERT_TRUE(same.ok()) << same.status().message();
+  for (double psnr : same.value().psnr) EXPECT_TRUE(std::isinf(psnr) && psnr > 0);
+
+  // Grey shift by 5 on every channel: Y off by 5, chroma unchanged; PSNR 10 log10(255^2/25).
+  PointList brighter = rgb;
+  for (Vec3 &c : brighter) c += Vec3(5, 5, 5);
+  auto shifted = hf::ComputeColourErrors(plane, rgb, plane, brighter, 2);
+  ASSERT_TRUE(shifted.ok());
+  EXPECT_NEAR(shifted.value().mse_decoded_to_original[0], 25.0, 1e-9);
+  EXPECT_NEAR(shifted.value().mse_original_to_decoded[0], 25.0, 1e-9);
+  EXPECT_NEAR(shifted.value().psnr[0], 10.0 * std::log10(255.0 * 255.0 / 25.0), 1e-9);
+  // (chroma differs by rounding only: the Y weights do not sum to 1 exactly in binary)
+  EXPECT_GT(shifted.value().psnr[1], 200.0);
+  EXPECT_GT(shifted.value().psnr[2], 200.0);
+
+  // Nearest neighbours, both ways: a decoded set of every other point keeps its colours
+  // exactly (decoded -> original is 0), but the originals it lacks see a neighbour's colour.
+  PointList half, half_rgb;
+  for (size_t i = 0; i < plane.size(); i += 2) {
+    half.push_back(plane[i] + Vec3(0, 0, 1e-4));
+    half_rgb.push_back(rgb[i]);
+  }
+  auto sub = hf::ComputeColourErrors(plane, rgb, half, half_rgb, 2);
+  ASSERT_TRUE(sub.ok());
+  EXPECT_EQ(sub.value().mse_decoded_to_original[0], 0.0);
+  EXPECT_GT(sub.value().mse_original_to_decoded[0], 0.0);
+  EXPECT_LT(sub.value().psnr[0], 60.0);
+  // The same for any thread count.
+  auto one = hf::ComputeColourErrors(plane, rgb, half, half_rgb, 1);
+  ASSERT_TRUE(one.ok());
+  EXPECT_EQ(one.value().psnr, sub.value().psnr);
+}
+
+TEST(ColourMetrics, BadInputGivesClearErrors) {
+  const PointList plane = hftest::SamplePlane(1.0, 0.05, 0.0).points;
+  const PointList rgb = PlaneColours(plane);
+  const PointList short_rgb(rgb.begin(), rgb.begin() + 10);
+  auto mismatch = hf::ComputeColourErrors(plane, rgb, plane, short_rgb);
+  ASSERT_FALSE(mismatch.ok());
+  EXPECT_NE(mismatch.status().message().find("decoded set has 10 colours"), std::string::npos)
+      << mismatch.status().message();
+  PointList nan_rgb = rgb;
+  nan_rgb[3].y() = std::numeric_limits<double>::quiet_NaN();
+  auto nan = hf::ComputeColourErrors(plane, nan_rgb, plane, rgb);
+  ASSERT_FALSE(nan.ok());
+  EXPECT_NE(nan.status().message().find("original set has a non-finite"), std::string::npos);
+  auto empty = hf::ComputeColourErrors(PointList(), PointList(), plane, rgb);
+  ASSERT_FALSE(empty.ok());
+  EXPECT_NE(empty.status().message().find("original set is empty"), std::string::npos);
+}
+
 // --- Real scan (skipped when ../shared/models is absent) ---
 
 PointList ReadPositions(const std::string &path) {
@@ -309,6 +384,56 @@ std::string AsciiPly(const PointList &points) {
     out += line;
   }
   return out;
+}
+
+std::string AsciiColourPly(const PointList &points, const PointList &rgb) {
+  std::string out = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(points.size()) +
+                    "\nproperty float x\nproperty float y\nproperty float z\n"
+                    "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+  char line[160];
+  for (size_t i = 0; i < points.size(); ++i) {
+    std::snprintf(line, sizeof(line), "%.9g %.9g %.9g %d %d %d\n", points[i].x(), points[i].y(),
+                  points[i].z(), static_cast<int>(rgb[i].x()), static_cast<int>(rgb[i].y()),
+                  static_cast<int>(rgb[i].z()));
+    out += line;
+  }
+  return out;
+}
+
+// Colours in both files: the colour PSNR; in one only: a note, and no colour figures.
+TEST(MetricsTool, ColourPsnrWhereBothHaveColours) {
+  const std::string tool = hftest::ToolPath("hfdraco_metrics");
+  if (!hftest::FileExists(tool)) GTEST_SKIP() << "hfdraco_metrics not built";
+  const std::string dir = hftest::TempDir("metrics_colour");
+  const PointList plane = hftest::SamplePlane(1.0, 0.02, 0.0).points;
+  PointList rgb = PlaneColours(plane);
+  for (Vec3 &c : rgb) c = c.array().round().matrix();
+  PointList brighter = rgb;
+  for (Vec3 &c : brighter) c += Vec3(5, 5, 5);
+  hftest::WriteFileBytes(dir + "/a.ply", AsciiColourPly(plane, rgb));
+  hftest::WriteFileBytes(dir + "/b.ply", AsciiColourPly(plane, brighter));
+  hftest::WriteFileBytes(dir + "/plain.ply", AsciiPly(plane));
+  const hftest::CommandResult json =
+      hftest::RunCommand(tool + " -json " + dir + "/a.ply " + dir + "/b.ply");
+  ASSERT_EQ(json.exit_code, 0) << json.output;
+  EXPECT_NE(json.output.find("\"has_color\": true"), std::string::npos) << json.output;
+  const size_t at = json.output.find("\"color_psnr_y\": ");
+  ASSERT_NE(at, std::string::npos) << json.output;
+  EXPECT_NEAR(std::stod(json.output.substr(at + 16)), 10.0 * std::log10(255.0 * 255.0 / 25.0),
+              1e-6);
+  const size_t cb = json.output.find("\"color_psnr_cb\": ");
+  ASSERT_NE(cb, std::string::npos) << json.output;
+  EXPECT_GT(std::stod(json.output.substr(cb + 17)), 200.0);  // chroma unchanged
+  const hftest::CommandResult report =
+      hftest::RunCommand(tool + " " + dir + "/a.ply " + dir + "/b.ply");
+  ASSERT_EQ(report.exit_code, 0) << report.output;
+  EXPECT_NE(report.output.find("Y  PSNR 34.15 dB"), std::string::npos) << report.output;
+  const hftest::CommandResult plain =
+      hftest::RunCommand(tool + " -json " + dir + "/a.ply " + dir + "/plain.ply");
+  ASSERT_EQ(plain.exit_code, 0) << plain.output;
+  EXPECT_NE(plain.output.find("\"has_color\": false"), std::string::npos);
+  EXPECT_NE(plain.output.find("DECODED has no colours"), std::string::npos) << plain.output;
+  EXPECT_EQ(plain.output.find("color_psnr_y"), std::string::npos);
 }
 
 TEST(MetricsTool, JsonReportAndErrors) {

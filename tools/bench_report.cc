@@ -49,28 +49,36 @@ std::string XmlEscape(const std::string &s) {
   return out;
 }
 
-std::string FormatTableHeader(bool with_mesh) {
+std::string FormatTableHeader(bool with_mesh, bool with_color) {
   char buf[512];
   std::snprintf(buf, sizeof(buf),
-                "%-12s %-22s %10s %7s %9s %7s%s %7s %7s %9s %9s %9s %9s %8s",
+                "%-12s %-22s %10s %7s %9s %7s%s %7s %7s%s %9s %9s %9s %9s %8s",
                 "codec", "params", "bytes", "bpp", "E_rms", "PSNR", with_mesh ? " e_mesh_sym" : "",
-                "D1", "D2", "pts_in", "pts_out", "enc_ms", "dec_ms", "peakMiB");
+                "D1", "D2", with_color ? "       Y      Cb      Cr" : "", "pts_in", "pts_out",
+                "enc_ms", "dec_ms", "peakMiB");
   return std::string(buf) + "\n" +
          std::string(12, ' ') + " " + std::string(22, ' ') +
          "                      (1e-4dB)   (dB)" + (with_mesh ? "   (1e-4dB)" : "") +
-         "    (dB)    (dB)\n";
+         "    (dB)    (dB)" + (with_color ? "    (dB)    (dB)    (dB)" : "") + "\n";
 }
 
-std::string FormatTableRow(const BenchRow &r, bool with_mesh) {
+std::string FormatTableRow(const BenchRow &r, bool with_mesh, bool with_color) {
   char buf[512];
   const std::string mesh =
       !with_mesh ? std::string()
                  : " " + (r.has_mesh ? Format("%10.3f", r.e_mesh_sym_units) : std::string(9, ' ') + "-");
+  std::string color;
+  if (with_color) {
+    for (double psnr : r.color_psnr)
+      color += !r.has_color ? std::string(7, ' ') + "-"
+               : std::isfinite(psnr) ? Format(" %7.2f", psnr)
+                                     : std::string("     inf");
+  }
   std::snprintf(buf, sizeof(buf),
-                "%-12s %-22s %10zu %7.3f %9.3f %7.2f%s %7.2f %7.2f %9zu %9zu %9.1f %9.1f %8s",
+                "%-12s %-22s %10zu %7.3f %9.3f %7.2f%s %7.2f %7.2f%s %9zu %9zu %9.1f %9.1f %8s",
                 r.codec.c_str(), r.params.c_str(), r.bytes, r.bpp, r.e_units, r.psnr, mesh.c_str(),
-                r.d1_psnr, r.d2_psnr, r.points_in, r.points_out, r.encode_ms, r.decode_ms,
-                r.peak_mib < 0 ? "-" : Format("%.1f", r.peak_mib).c_str());
+                r.d1_psnr, r.d2_psnr, color.c_str(), r.points_in, r.points_out, r.encode_ms,
+                r.decode_ms, r.peak_mib < 0 ? "-" : Format("%.1f", r.peak_mib).c_str());
   std::string line = buf;
   if (!r.extra.empty()) {
     line += "\n             ";
@@ -88,10 +96,15 @@ bool WriteCsv(const std::string &path, const std::vector<BenchRow> &rows) {
   for (const BenchRow &r : rows)
     for (const auto &kv : r.extra)
       if (seen.insert(kv.first).second) extra_keys.push_back(kv.first);
-  bool with_mesh = false;
-  for (const BenchRow &r : rows) with_mesh = with_mesh || r.has_mesh;
+  bool with_mesh = false, with_color = false;
+  for (const BenchRow &r : rows) {
+    with_mesh = with_mesh || r.has_mesh;
+    with_color = with_color || r.has_color;
+  }
   out << "codec,params,bytes,bpp,e_rms_1e-4dB,psnr_db," << (with_mesh ? "e_mesh_sym_1e-4dB," : "")
-      << "d1_psnr_db,d2_psnr_db,points_in,points_out,encode_ms,decode_ms,peak_mib";
+      << "d1_psnr_db,d2_psnr_db,"
+      << (with_color ? "color_y_psnr_db,color_cb_psnr_db,color_cr_psnr_db," : "")
+      << "points_in,points_out,encode_ms,decode_ms,peak_mib";
   for (const std::string &k : extra_keys) out << "," << CsvEscape(k);
   out << "\n";
   for (const BenchRow &r : rows) {
@@ -99,8 +112,13 @@ bool WriteCsv(const std::string &path, const std::vector<BenchRow> &rows) {
         << Format("%.5f", r.bpp) << "," << Format("%.5f", r.e_units) << ","
         << Format("%.4f", r.psnr) << ",";
     if (with_mesh) out << (r.has_mesh ? Format("%.5f", r.e_mesh_sym_units) : std::string()) << ",";
-    out << Format("%.4f", r.d1_psnr) << ","
-        << Format("%.4f", r.d2_psnr) << "," << r.points_in << "," << r.points_out << ","
+    out << Format("%.4f", r.d1_psnr) << "," << Format("%.4f", r.d2_psnr) << ",";
+    if (with_color) {
+      for (double psnr : r.color_psnr)
+        out << (!r.has_color ? std::string() : std::isfinite(psnr) ? Format("%.4f", psnr) : "inf")
+            << ",";
+    }
+    out << r.points_in << "," << r.points_out << ","
         << Format("%.2f", r.encode_ms) << "," << Format("%.2f", r.decode_ms) << ","
         << (r.peak_mib < 0 ? std::string() : Format("%.2f", r.peak_mib));
     std::map<std::string, std::string> extra(r.extra.begin(), r.extra.end());

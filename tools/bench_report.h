@@ -2,6 +2,7 @@
 #ifndef TOOLS_BENCH_REPORT_H_
 #define TOOLS_BENCH_REPORT_H_
 
+#include <array>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,6 +20,10 @@ struct BenchRow {
   bool has_mesh = false;
   double e_mesh_sym_units = 0;
   double d1_psnr = 0, d2_psnr = 0;
+  // MPEG colour PSNR (Y, Cb, Cr in dB; hfcore/colour_metrics.h); only where both the input and
+  // the decoded points have colours. +infinity for equal colours.
+  bool has_color = false;
+  std::array<double, 3> color_psnr = {0, 0, 0};
   size_t points_in = 0, points_out = 0;
   double encode_ms = 0, decode_ms = 0;  // medians
   double peak_mib = -1;                 // peak resident memory of encode+decode, -1 = not measured
@@ -31,11 +36,13 @@ std::string CsvEscape(const std::string &s);
 std::string XmlEscape(const std::string &s);
 
 // One line per row, aligned; `header` prints the column names first. With `with_mesh` the
-// table has an e_mesh_sym column after PSNR ("-" in rows without it).
-std::string FormatTableHeader(bool with_mesh = false);
-std::string FormatTableRow(const BenchRow &row, bool with_mesh = false);
+// table has an e_mesh_sym column after PSNR, with `with_color` colour PSNR columns Y, Cb, Cr
+// after D2 ("-" in rows without them).
+std::string FormatTableHeader(bool with_mesh = false, bool with_color = false);
+std::string FormatTableRow(const BenchRow &row, bool with_mesh = false, bool with_color = false);
 
-// The CSV has an e_mesh_sym_1e-4dB column after psnr_db when any row has the mesh error.
+// The CSV has an e_mesh_sym_1e-4dB column after psnr_db when any row has the mesh error, and
+// color_{y,cb,cr}_psnr_db after d2_psnr_db when any row has colour PSNR.
 bool WriteCsv(const std::string &path, const std::vector<BenchRow> &rows);
 
 // bpp against PSNR, one polyline per codec, with axes, ticks and a legend.

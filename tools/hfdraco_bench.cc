@@ -21,6 +21,7 @@
 #include "draco_ext/geometry_io.h"
 #include "draco_ext/point_conversion.h"
 #include "draco_ext/stock_encode.h"
+#include "hfcore/colour_metrics.h"
 #include "hfcore/metrics.h"
 #include "hfdraco/hfdraco.h"
 #include "progress_line.h"
@@ -462,7 +463,13 @@ int main(int argc, char **argv) {
   } else {
     std::printf("no e_mesh_sym column: the input has no (usable) faces\n\n");
   }
-  std::printf("%s", hfbench::FormatTableHeader(with_mesh).c_str());
+  // Colour PSNR columns where the input has colours (each decoded file then is measured if
+  // it has them too).
+  const hf::PointList original_colours = hfdraco::ExtractColours(*pc);
+  const bool with_color = !original_colours.empty();
+  if (with_color)
+    std::printf("Y, Cb, Cr: MPEG colour PSNR (BT.709, nearest point both ways), docs/metrics.md\n\n");
+  std::printf("%s", hfbench::FormatTableHeader(with_mesh, with_color).c_str());
   std::fflush(stdout);
 
   hf::MetricsOptions metrics_options;
@@ -534,11 +541,26 @@ int main(int argc, char **argv) {
     row.e_mesh_sym_units = errors.value().e_mesh_sym_units;
     row.d1_psnr = errors.value().d1_psnr;
     row.d2_psnr = errors.value().d2_psnr;
+    if (with_color) {
+      const hf::PointList decoded_colours = hfdraco::ExtractColours(*decoded);
+      if (!decoded_colours.empty()) {
+        auto colour = hf::ComputeColourErrors(original, original_colours, decoded_points.value(),
+                                              decoded_colours, options.threads);
+        if (!colour.ok()) {
+          std::printf("%-12s %-22s FAILED (colour metrics): %s\n", row.codec.c_str(),
+                      row.params.c_str(), colour.status().message().c_str());
+          ++failures;
+          continue;
+        }
+        row.has_color = true;
+        row.color_psnr = colour.value().psnr;
+      }
+    }
     row.points_out = decoded->num_points();
     row.encode_ms = Median(enc_ms);
     row.decode_ms = Median(dec_ms);
     row.peak_mib = peak_mib[c];
-    std::printf("%s\n", hfbench::FormatTableRow(row, with_mesh).c_str());
+    std::printf("%s\n", hfbench::FormatTableRow(row, with_mesh, with_color).c_str());
     std::fflush(stdout);
     if (!options.quiet && !rows_on_stderr_terminal) {
       char line[192];

@@ -1,7 +1,8 @@
 // hfdraco_metrics: geometry error of a decoded point set against the original.
 //   hfdraco_metrics [-json] [-threads N] [-raw_points] ORIGINAL DECODED
 // Reports the paper's symmetric MLS error E_rms (Ochotta & Saupe 2004, Section 2.1), MPEG D1/D2,
-// the Hausdorff distance and, where ORIGINAL has faces, the exact mesh error e_mesh.
+// the Hausdorff distance, where ORIGINAL has faces the exact mesh error e_mesh, and where both
+// sets have colours MPEG's colour PSNR (BT.709 Y, Cb, Cr).
 // Definitions: docs/metrics.md.
 #include <chrono>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include "draco_ext/geometry_io.h"
 #include "draco_ext/point_conversion.h"
 #include "draco/point_cloud/point_cloud.h"
+#include "hfcore/colour_metrics.h"
 #include "hfcore/metrics.h"
 
 namespace {
@@ -22,7 +24,8 @@ void PrintUsage() {
   std::fprintf(stderr,
                "Usage: hfdraco_metrics [-json] [-threads N] [-raw_points] ORIGINAL DECODED\n"
                "  ORIGINAL, DECODED  point sets (.ply, .obj, .las or .drc); their normals, if any, serve D2;\n"
-               "                     an ORIGINAL with faces also gives the exact mesh error\n"
+               "                     an ORIGINAL with faces also gives the exact mesh error,\n"
+               "                     colours in both the colour PSNR (Y, Cb, Cr)\n"
                "  -json              print one JSON object instead of the report\n"
                "  -threads N         worker threads (default: all cores)\n"
                "  -raw_points        MLS terms from the points themselves instead of their\n"
@@ -32,6 +35,7 @@ void PrintUsage() {
 struct LoadedSet {
   hf::PointList points;
   hf::PointList normals;  // empty if the file has none
+  hf::PointList colours;  // R'G'B' 0..255 per point; empty if the file has none
 };
 
 // Reads `path` with Draco's reader and copies POSITION (and NORMAL, if any) to hf lists.
@@ -52,6 +56,7 @@ bool LoadPointSet(const std::string &path, LoadedSet *out, std::string *error) {
   }
   out->points = std::move(points).value();
   out->normals = hfdraco::ExtractVec3Attribute(*cloud, draco::GeometryAttribute::NORMAL);
+  out->colours = hfdraco::ExtractColours(*cloud);
   return true;
 }
 
@@ -109,8 +114,15 @@ std::string Db(double v) {
   return buffer;
 }
 
+// Colour: measured where both sets have colours (`colour` non-null), else why not.
+struct ColourReport {
+  const hf::ColourErrors *errors = nullptr;
+  std::string note;
+};
+
 void PrintJson(const std::string &original_path, const std::string &decoded_path, bool raw_points,
-               const hf::GeometryErrors &e, const std::string &mesh_note, double seconds) {
+               const hf::GeometryErrors &e, const std::string &mesh_note,
+               const ColourReport &colour, double seconds) {
   std::printf("{\"original\": %s, \"decoded\": %s, ", JsonString(original_path).c_str(),
               JsonString(decoded_path).c_str());
   std::printf("\"original_points\": %zu, \"decoded_points\": %zu, ", e.original_points,
@@ -156,11 +168,25 @@ void PrintJson(const std::string &original_path, const std::string &decoded_path
   } else {
     std::printf("\"mesh_note\": %s, ", JsonString(mesh_note).c_str());
   }
+  std::printf("\"has_color\": %s, ", colour.errors ? "true" : "false");
+  if (colour.errors) {
+    const hf::ColourErrors &c = *colour.errors;
+    const char *names[3] = {"y", "cb", "cr"};
+    for (int k = 0; k < 3; ++k) {
+      std::printf("\"color_mse_%s_decoded_to_original\": %s, \"color_mse_%s_original_to_decoded\": %s, ",
+                  names[k], JsonNumber(c.mse_decoded_to_original[k]).c_str(), names[k],
+                  JsonNumber(c.mse_original_to_decoded[k]).c_str());
+      std::printf("\"color_psnr_%s\": %s, ", names[k], JsonNumber(c.psnr[k]).c_str());
+    }
+  } else {
+    std::printf("\"color_note\": %s, ", JsonString(colour.note).c_str());
+  }
   std::printf("\"seconds\": %s}\n", JsonNumber(seconds).c_str());
 }
 
 void PrintReport(const std::string &original_path, const std::string &decoded_path, bool raw_points,
-                 const hf::GeometryErrors &e, const std::string &mesh_note, double seconds) {
+                 const hf::GeometryErrors &e, const std::string &mesh_note,
+                 const ColourReport &colour, double seconds) {
   const double unit = 1e-4 * e.bbox_diagonal;
   std::printf("original: %s (%zu points)\n", original_path.c_str(), e.original_points);
   std::printf("decoded:  %s (%zu points)\n", decoded_path.c_str(), e.decoded_points);
@@ -209,6 +235,17 @@ void PrintReport(const std::string &original_path, const std::string &decoded_pa
                 e.e_mesh_sym_units, Db(e.e_mesh_sym_psnr).c_str());
   } else if (!mesh_note.empty()) {
     std::printf("note: %s\n", mesh_note.c_str());
+  }
+  if (colour.errors) {
+    const hf::ColourErrors &c = *colour.errors;
+    std::printf("Colour (BT.709 Y'CbCr of the nearest point both ways; the worse, 10 log10(255^2/mse)):\n");
+    const char *names[3] = {"Y ", "Cb", "Cr"};
+    for (int k = 0; k < 3; ++k)
+      std::printf("  %s PSNR %s dB  (mse decoded->original %.4g, original->decoded %.4g)\n",
+                  names[k], Db(c.psnr[k]).c_str(), c.mse_decoded_to_original[k],
+                  c.mse_original_to_decoded[k]);
+  } else {
+    std::printf("note: %s\n", colour.note.c_str());
   }
   std::printf("time: %.3f s\n", seconds);
 }
@@ -287,15 +324,32 @@ int main(int argc, char **argv) {
     std::fprintf(stderr, "Error: %s\n", result.status().message().c_str());
     return 1;
   }
+  ColourReport colour;
+  hf::ColourErrors colour_errors;
+  if (!original.colours.empty() && !decoded.colours.empty()) {
+    const hf::StatusOr<hf::ColourErrors> c = hf::ComputeColourErrors(
+        original.points, original.colours, decoded.points, decoded.colours, threads);
+    if (!c.ok()) {
+      std::fprintf(stderr, "Error: %s\n", c.status().message().c_str());
+      return 1;
+    }
+    colour_errors = c.value();
+    colour.errors = &colour_errors;
+  } else {
+    colour.note = original.colours.empty() && decoded.colours.empty()
+                      ? "neither set has colours: no colour PSNR"
+                  : original.colours.empty() ? "ORIGINAL has no colours: no colour PSNR"
+                                             : "DECODED has no colours: no colour PSNR";
+  }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!result.value().has_mesh && mesh_note.empty() && !mesh.faces.empty()) {
     mesh_note = "ORIGINAL has only degenerate faces: no exact mesh error (e_mesh)";
   }
   if (json) {
-    PrintJson(paths[0], paths[1], raw_points, result.value(), mesh_note, seconds);
+    PrintJson(paths[0], paths[1], raw_points, result.value(), mesh_note, colour, seconds);
   } else {
-    PrintReport(paths[0], paths[1], raw_points, result.value(), mesh_note, seconds);
+    PrintReport(paths[0], paths[1], raw_points, result.value(), mesh_note, colour, seconds);
   }
   return 0;
 }

@@ -37,6 +37,41 @@ hf::PointList ExtractVec3Attribute(const draco::PointCloud &pc,
   return {};
 }
 
+hf::PointList ExtractColours(const draco::PointCloud &pc) {
+  for (int i = 0; i < pc.NumNamedAttributes(draco::GeometryAttribute::COLOR); ++i) {
+    const draco::PointAttribute *att = pc.GetNamedAttribute(draco::GeometryAttribute::COLOR, i);
+    if (att == nullptr || (att->num_components() != 3 && att->num_components() != 4)) continue;
+    double scale = 0;
+    switch (att->data_type()) {
+      case draco::DT_UINT8: scale = 1.0; break;
+      case draco::DT_UINT16: scale = 1.0 / 257.0; break;
+      case draco::DT_FLOAT32: scale = 255.0; break;
+      default: continue;
+    }
+    hf::PointList out(pc.num_points());
+    for (draco::PointIndex p(0); p < pc.num_points(); ++p) {
+      const draco::AttributeValueIndex v = att->mapped_index(p);
+      double rgb[3] = {0, 0, 0};
+      if (att->data_type() == draco::DT_UINT8) {
+        uint8_t value[4] = {0, 0, 0, 0};
+        att->GetValue(v, value);
+        for (int c = 0; c < 3; ++c) rgb[c] = value[c];
+      } else if (att->data_type() == draco::DT_UINT16) {
+        uint16_t value[4] = {0, 0, 0, 0};
+        att->GetValue(v, value);
+        for (int c = 0; c < 3; ++c) rgb[c] = value[c];
+      } else {
+        float value[4] = {0, 0, 0, 0};
+        att->GetValue(v, value);
+        for (int c = 0; c < 3; ++c) rgb[c] = value[c];
+      }
+      out[p.value()] = hf::Vec3(rgb[0], rgb[1], rgb[2]) * scale;
+    }
+    return out;
+  }
+  return {};
+}
+
 draco::StatusOr<hf::TriangleMesh> ExtractTriangleMesh(const draco::PointCloud &geometry) {
   hf::TriangleMesh mesh;
   DRACO_ASSIGN_OR_RETURN(mesh.vertices, ExtractPositions(geometry));

@@ -19,6 +19,11 @@ draco::StatusOr<hf::PointList> ExtractPositions(const draco::PointCloud &pc);
 hf::PointList ExtractVec3Attribute(const draco::PointCloud &pc,
                                    draco::GeometryAttribute::Type type);
 
+// The first COLOR attribute with 3 or 4 components as R'G'B' on 0..255 per point (8-bit values
+// as they are, 16-bit ones / 257, floats x 255; alpha ignored); an empty list if the cloud has
+// none of those types.
+hf::PointList ExtractColours(const draco::PointCloud &pc);
+
 // The triangles of `geometry` if it is a draco::Mesh: vertices = the positions of its points
 // (point order), faces = their point indices. A plain point cloud, or a mesh without faces,
 // gives an empty face list. Fails as ExtractPositions does.

@@ -3,6 +3,7 @@ add_library(hfcore STATIC
   types.cc
   parallel.cc
   metrics.cc
+  colour_metrics.cc
   mesh_distance.cc
   encoder.cc
   decoder.cc
