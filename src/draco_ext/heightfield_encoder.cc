@@ -810,9 +810,10 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     // turns on how many go (autzen_lidar at 4 bpp: 2.30 with all, 1.86 with 621 dropped,
     // 1.47 with 815), so the sets are measured: those whose layer cost is below their patch
     // cost (ratio 1); then, if that was better than all patches, those below 1.3 times it,
-    // 1.3^2 times, ... while each is better, else below 0.7 times, 0.7^2, ...
+    // 1.3^2 times, ... while each is better, else below 0.7 times, 0.7^2, ... (autzen_lidar
+    // at 1 bpp is best at 1.3^4: E_rms 9.49 with all, 7.50 with 400 dropped).
     constexpr uint32_t kMaxDroppedPatchPoints = 256;
-    constexpr int kMaxDropAttempts = 4;
+    constexpr int kMaxDropAttempts = 7;
     const double step = std::ldexp(1.0, hf::LayerStepExponent(lambda, full.stream));
     const double layer_bits_per_point =
         layer.decoded.empty() ? hf::kLayerBitsPerPointGuess : layer.bits_per_point;

@@ -43,8 +43,9 @@ struct PointLayerChoice {
 
 // `resampled` are the patches' points in ReconstructPoints order, `patch_of_point` their
 // patches. `lambda` is the cut's bits per unit of squared error (0: lossless). The layer
-// takes at most `max_bytes` (the points of most gain first): lambda is the price of the last
-// wavelet bit, and a layer that takes much of the wavelet budget would raise it.
+// takes at most `max_bytes`: lambda is the price of the last wavelet bit, and a layer that
+// takes much of the wavelet budget would raise it. Over that, its cells grow first (up to two
+// octaves), then the points of least gain are left out.
 // `step_offset` octaves are added to the cell side the price gives (-1: twice as fine).
 StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const PointList &input,
                                             const PatchSet &patches, const PointList &resampled,
