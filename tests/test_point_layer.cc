@@ -265,7 +265,9 @@ TEST(PointLayerChoice, OverTheCapCellsGrowBeforePointsAreLeftOut) {
   EXPECT_GE(coarser.step_exponent, -6);
   EXPECT_LE(coarser.step_exponent, -5);
   EXPECT_LE(coarser.section.size(), cap);
-  EXPECT_EQ(coarser.decoded.size(), outliers);
+  // (points that now share a cell decode as one: a few, depending on the random draw)
+  EXPECT_LE(coarser.decoded.size(), outliers);
+  EXPECT_GE(coarser.decoded.size(), outliers * 99 / 100);
 
   // A third of the bytes: two octaves are not enough, so points go, at the coarsest cells.
   const size_t tight = free.section.size() / 3;
