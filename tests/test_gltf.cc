@@ -212,7 +212,8 @@ TEST(GltfCompress, HeightFieldRoundTripKeepsEverythingElse) {
   }
   const hftest::SampledSurface sphere = hftest::SampleSphere(1.0, 0.06);
   ExpectSphere(expanded, 1, 0, 0.01, sphere.points);
-  // Colours keep their glTF type (normalized bytes, padded stride) and come from input points.
+  // Colours keep their glTF type (normalized bytes, padded stride) and are the input's, coded
+  // on the grid (within a few levels of an input colour).
   const GltfJson &colour =
       expanded.json["accessors"][Primitive(expanded, 1, 0)["attributes"]["COLOR_0"].get<int>()];
   EXPECT_EQ(colour["componentType"], hfdraco::kGltfUnsignedByte);
@@ -227,7 +228,15 @@ TEST(GltfCompress, HeightFieldRoundTripKeepsEverythingElse) {
     input_colours.insert({in_bytes.begin() + i, in_bytes.begin() + i + 3});
   for (size_t i = 0; i + 2 < out_bytes.size(); i += 3)
     output_colours.insert({out_bytes.begin() + i, out_bytes.begin() + i + 3});
-  for (const auto &c : output_colours) EXPECT_TRUE(input_colours.count(c));
+  for (const auto &c : output_colours) {
+    int nearest = 256;
+    for (const auto &in : input_colours) {
+      int d = 0;
+      for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(int{c[k]} - int{in[k]}));
+      nearest = std::min(nearest, d);
+    }
+    EXPECT_LE(nearest, 12);
+  }
   // Float VEC4 colours and the unsigned short generic attribute keep their types.
   const GltfJson &terrain = Primitive(expanded, 1, 1)["attributes"];
   EXPECT_EQ(expanded.json["accessors"][terrain["COLOR_0"].get<int>()]["type"], "VEC4");

@@ -386,6 +386,7 @@ TEST(ResourceCaps, OtherAttributesAreCappedPerPoint) {
   }
   hfdraco::HeightFieldEncoderOptions o;
   o.bits_per_point = 8;
+  o.colour_codec = hfdraco::HeightFieldEncoderOptions::ColourCodec::kDraco;  // Draco's descriptors
   draco::EncoderBuffer buffer;
   ASSERT_TRUE(hfdraco::EncodeHeightField(*pc, o, &buffer).ok());
   std::string bytes(buffer.data(), buffer.size());

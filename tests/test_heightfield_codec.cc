@@ -446,6 +446,8 @@ TEST(HeightFieldAttributes, NormalsAndColoursReachTheDecodedPoints) {
   }
   hfdraco::HeightFieldEncoderOptions o;
   o.bits_per_point = 12.0;  // normals and colours cost bits of their own
+  // Colours as the nearest input point's, by Draco's coder (the grid's are test_colour_coding).
+  o.colour_codec = hfdraco::HeightFieldEncoderOptions::ColourCodec::kDraco;
   const std::string bytes = Encode(*pc, o);
   auto decoded = hfdraco::DecodeBuffer(bytes.data(), bytes.size());
   ASSERT_TRUE(decoded.ok()) << decoded.status().error_msg_string();
@@ -495,6 +497,7 @@ TEST(HeightFieldPointLayer, PointsOffTheSurfaceGoToTheLayer) {
   for (double bpp : {1.0, 8.0}) {
     hfdraco::HeightFieldEncoderOptions o;
     o.bits_per_point = bpp;
+    o.colour_codec = hfdraco::HeightFieldEncoderOptions::ColourCodec::kDraco;  // exact colours
     hfdraco::HeightFieldEncodeReport report;
     const std::string bytes = Encode(*pc, o, &report);
     EXPECT_TRUE(report.target_met) << bpp;

@@ -164,6 +164,39 @@ const std::vector<HeightFieldFlag> &HeightFieldFlags() {
       {"-levels", "<n>", "most wavelet decomposition levels, default=4 (a patch\n                        takes fewer where that codes better at the rate).",
        IntFlag(0, 8,
                [](int n, hfdraco::HeightFieldEncoderOptions *o) { o->wavelet_levels = n; })},
+      {"-color_codec", "<c>",
+       "heightfield (default) | draco: colours coded on the patch grids\n"
+       "                        (wavelet and tarp like the heights, sharing -bpp with the\n"
+       "                        geometry), or carried from the nearest input point by\n"
+       "                        Draco's attribute coder (docs/colour.md).",
+       [](const std::string &v, HeightFieldFlagTarget t) {
+         using Codec = hfdraco::HeightFieldEncoderOptions::ColourCodec;
+         if (v == "heightfield") t.options->colour_codec = Codec::kHeightField;
+         else if (v == "draco") t.options->colour_codec = Codec::kDraco;
+         else return std::string("expects heightfield or draco");
+         return std::string();
+       }},
+      {"-color_weight", "<w>",
+       "weight of colour against geometry in the split of the bits,\n"
+       "                        default=1: the split maximises geometry PSNR + w x\n"
+       "                        colour PSNR ((6 Y + Cb + Cr) / 8 weighted).",
+       [](const std::string &v, HeightFieldFlagTarget t) {
+         double w = 0;
+         if (!ParseDouble(v, &w) || !(w >= 0 && w <= 1000))
+           return std::string("expects a weight in [0, 1000]");
+         t.options->colour_weight = w;
+         return std::string();
+       }},
+      {"-color_bpp", "<bits>",
+       "pins the colour section's share of -bpp (bits per input point)\n"
+       "                        instead of the weighted split.",
+       [](const std::string &v, HeightFieldFlagTarget t) {
+         double b = 0;
+         if (!ParseDouble(v, &b) || !(b > 0 && b <= 1000))
+           return std::string("expects bits per point in (0, 1000]");
+         t.options->colour_bits_per_point = b;
+         return std::string();
+       }},
       {"-threads", "<n>", "worker threads, default=all cores (same output for any count).",
        IntFlag(1, 1024, [](int n, hfdraco::HeightFieldEncoderOptions *o) { o->threads = n; })},
   };

@@ -385,6 +385,14 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
                 r.container_bits, r.stream_header_bits, r.patch_header_bits, r.mask_bits,
                 r.layer_bits, r.wavelet_header_bits, r.wavelet_bits);
   *details += line;
+  if (r.colour_coded) {
+    std::snprintf(line, sizeof(line),
+                  "  Colour (on the grid): %zu bits = %.3f bits per input point (point layer "
+                  "%zu);\n        estimated error (6Y+Cb+Cr)/8: coding %.3f, resampling %.3f\n",
+                  r.colour_bits, static_cast<double>(r.colour_bits) / r.input_points,
+                  r.colour_layer_bits, r.colour_coding_mse, r.colour_resampling_mse);
+    *details += line;
+  }
   return draco::OkStatus();
 }
 

@@ -117,6 +117,8 @@ std::string Db(double v) {
 // Colour: measured where both sets have colours (`colour` non-null), else why not.
 struct ColourReport {
   const hf::ColourErrors *errors = nullptr;
+  // Where ORIGINAL has colours: DECODED's positions with the nearest original colours.
+  const hf::ColourErrors *bound = nullptr;
   std::string note;
 };
 
@@ -180,6 +182,11 @@ void PrintJson(const std::string &original_path, const std::string &decoded_path
     }
   } else {
     std::printf("\"color_note\": %s, ", JsonString(colour.note).c_str());
+  }
+  if (colour.bound) {
+    const char *names[3] = {"y", "cb", "cr"};
+    for (int k = 0; k < 3; ++k)
+      std::printf("\"color_bound_psnr_%s\": %s, ", names[k], JsonNumber(colour.bound->psnr[k]).c_str());
   }
   std::printf("\"seconds\": %s}\n", JsonNumber(seconds).c_str());
 }
@@ -247,6 +254,11 @@ void PrintReport(const std::string &original_path, const std::string &decoded_pa
   } else {
     std::printf("note: %s\n", colour.note.c_str());
   }
+  if (colour.bound)
+    std::printf("Exact-colour bound (DECODED's points with the nearest original colours): "
+                "Y %s, Cb %s, Cr %s dB\n",
+                Db(colour.bound->psnr[0]).c_str(), Db(colour.bound->psnr[1]).c_str(),
+                Db(colour.bound->psnr[2]).c_str());
   std::printf("time: %.3f s\n", seconds);
 }
 
@@ -340,6 +352,17 @@ int main(int argc, char **argv) {
                       ? "neither set has colours: no colour PSNR"
                   : original.colours.empty() ? "ORIGINAL has no colours: no colour PSNR"
                                              : "DECODED has no colours: no colour PSNR";
+  }
+  hf::ColourErrors bound_errors;
+  if (!original.colours.empty()) {
+    const hf::StatusOr<hf::ColourErrors> b =
+        hf::ComputeExactColourBound(original.points, original.colours, decoded.points, threads);
+    if (!b.ok()) {
+      std::fprintf(stderr, "Error: %s\n", b.status().message().c_str());
+      return 1;
+    }
+    bound_errors = b.value();
+    colour.bound = &bound_errors;
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

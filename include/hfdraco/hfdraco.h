@@ -92,6 +92,19 @@ struct HeightFieldEncoderOptions {
   bool zero_padding = false;
   int wavelet_levels = 4;
 
+  // Colours (the input's first COLOR attribute of 3 or 4 components, uint8, uint16 or
+  // float): kHeightField codes them on the patch grids (docs/colour.md), each decoded point
+  // getting the kernel-weighted mean of the input colours around it, into an 8-bit R'G'B'
+  // COLOR attribute; kDraco carries them like the other attributes (below).
+  enum class ColourCodec { kHeightField, kDraco };
+  ColourCodec colour_codec = ColourCodec::kHeightField;
+  // With kHeightField and a rate target (bits_per_point or target_bytes, which stay the whole
+  // file's): colour_bits_per_point > 0 pins the colour section's share (bits per input
+  // point); else the split maximises geometry PSNR + colour_weight x colour PSNR (the
+  // (6 Y + Cb + Cr) / 8 weighted colour error), docs/colour.md.
+  double colour_weight = 1.0;
+  double colour_bits_per_point = 0.0;
+
   // Other attributes (normals, colours, ...) are carried to the decoded points from the
   // nearest input point and coded with Draco's sequential coders, quantized like
   // draco_encoder does (-qn, -qt, -qg; <= 0 means no quantization).
@@ -160,6 +173,15 @@ struct HeightFieldEncodeReport {
   size_t border_points = 0;
   double border_rms_units = 0.0;
   double interior_rms_units = 0.0;
+  // Colours coded on the grid (ColourCodec::kHeightField): the colour section's bits (in
+  // container_bits otherwise), the point layer's part of them, and the encoder's estimate of
+  // the colour error per point, (6 Y + Cb + Cr) / 8 weighted, of the coding (against the
+  // resampled colours) and of the resampling (the uncoded colours against the input's).
+  bool colour_coded = false;
+  size_t colour_bits = 0;
+  size_t colour_layer_bits = 0;
+  double colour_coding_mse = 0.0;
+  double colour_resampling_mse = 0.0;
   std::string geometry_report;  // per-stage times and patch statistics
   std::vector<std::pair<std::string, double>> stage_seconds;
 };

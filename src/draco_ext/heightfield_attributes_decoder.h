@@ -21,6 +21,20 @@ class HeightFieldAttributesDecoder : public draco::AttributesDecoder {
   HeightFieldPointCloudDecoder *owner_;
 };
 
+// The COLOR attribute (DT_UINT8, 3 components) from the colour section (hf::DecodeColourSection),
+// which follows the position section.
+class HeightFieldColourAttributesDecoder : public draco::AttributesDecoder {
+ public:
+  explicit HeightFieldColourAttributesDecoder(HeightFieldPointCloudDecoder *owner)
+      : owner_(owner) {}
+
+ protected:
+  bool DecodePortableAttributes(draco::DecoderBuffer *in_buffer) override;
+
+ private:
+  HeightFieldPointCloudDecoder *owner_;
+};
+
 }  // namespace hfdraco
 
 #endif  // DRACO_EXT_HEIGHTFIELD_ATTRIBUTES_DECODER_H_

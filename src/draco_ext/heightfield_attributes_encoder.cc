@@ -18,4 +18,17 @@ bool HeightFieldAttributesEncoder::EncodePortableAttributes(draco::EncoderBuffer
   return out_buffer->Encode(position_section_->data(), position_section_->size());
 }
 
+HeightFieldColourAttributesEncoder::HeightFieldColourAttributesEncoder(
+    int colour_attribute_id, const std::vector<uint8_t> *colour_section)
+    : draco::AttributesEncoder(colour_attribute_id), colour_section_(colour_section) {}
+
+uint8_t HeightFieldColourAttributesEncoder::GetUniqueId() const {
+  return kHeightFieldColourDecoderType;
+}
+
+bool HeightFieldColourAttributesEncoder::EncodePortableAttributes(draco::EncoderBuffer *out_buffer) {
+  // Self-delimiting as well (its header gives the lengths); it ends the file.
+  return out_buffer->Encode(colour_section_->data(), colour_section_->size());
+}
+
 }  // namespace hfdraco

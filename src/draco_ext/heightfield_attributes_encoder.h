@@ -25,6 +25,22 @@ class HeightFieldAttributesEncoder : public draco::AttributesEncoder {
   const std::vector<uint8_t> *position_section_;
 };
 
+// The COLOR attribute as the colour section prepared by hf::EncodeColourSection, written after
+// the position section. Mirrors HeightFieldColourAttributesDecoder.
+class HeightFieldColourAttributesEncoder : public draco::AttributesEncoder {
+ public:
+  // `colour_section` must outlive the encoder.
+  HeightFieldColourAttributesEncoder(int colour_attribute_id,
+                                     const std::vector<uint8_t> *colour_section);
+  uint8_t GetUniqueId() const override;
+
+ protected:
+  bool EncodePortableAttributes(draco::EncoderBuffer *out_buffer) override;
+
+ private:
+  const std::vector<uint8_t> *colour_section_;
+};
+
 }  // namespace hfdraco
 
 #endif  // DRACO_EXT_HEIGHTFIELD_ATTRIBUTES_ENCODER_H_

@@ -14,7 +14,12 @@
 #include "draco_ext/heightfield_point_cloud_encoder.h"
 #include "draco_ext/point_conversion.h"
 #include "draco_ext/status_convert.h"
+#include "hfcore/colour_decoder.h"
+#include "hfcore/colour_encoder.h"
+#include "hfcore/colour_space.h"
 #include "hfcore/decoder.h"
+#include "hfcore/coding/rate_allocation.h"
+#include "hfcore/geometry/colour_resampling.h"
 #include "hfcore/encoder.h"
 #include "hfcore/geometry/mls.h"
 #include "hfcore/geometry/neighbours.h"
@@ -61,6 +66,13 @@ draco::Status ValidateOptions(const HeightFieldEncoderOptions &o) {
     return InvalidParameter("wavelet levels must be in 0..8");
   if (o.precompensation_iterations < -1 || o.precompensation_iterations > 8)
     return InvalidParameter("precompensation iterations must be in 0..8 (or -1: automatic)");
+  if (!(o.colour_weight >= 0 && std::isfinite(o.colour_weight)))
+    return InvalidParameter("colour weight must be a number >= 0");
+  if (!(o.colour_bits_per_point >= 0 && std::isfinite(o.colour_bits_per_point)))
+    return InvalidParameter("colour bits per point must be a number >= 0");
+  if (o.colour_bits_per_point > 0 && o.target_bytes <= 0 && o.target_psnr <= 0 &&
+      !o.all_bitplanes && o.colour_bits_per_point >= o.bits_per_point)
+    return InvalidParameter("colour bits per point must be below the file's bits per point");
   if (o.compression_level < 0 || o.compression_level > 10)
     return InvalidParameter("compression level must be in 0..10");
   return draco::OkStatus();
@@ -94,7 +106,7 @@ hf::CodecOptions ToCodecOptions(const HeightFieldEncoderOptions &o) {
 draco::Status BuildOutputCloud(const draco::PointCloud &input, const hf::PointList &input_points,
                                const std::vector<uint32_t> &input_index,
                                const hf::PointList &resampled, int threads,
-                               draco::PointCloud *out) {
+                               draco::PointCloud *out, int skip_attribute = -1) {
   const size_t n = resampled.size();
   out->set_num_points(static_cast<draco::PointIndex::ValueType>(n));
   draco::GeometryAttribute position;
@@ -110,7 +122,8 @@ draco::Status BuildOutputCloud(const draco::PointCloud &input, const hf::PointLi
 
   bool has_others = false;
   for (int a = 0; a < input.num_attributes(); ++a)
-    has_others |= input.attribute(a)->attribute_type() != draco::GeometryAttribute::POSITION;
+    has_others |= input.attribute(a)->attribute_type() != draco::GeometryAttribute::POSITION &&
+                  a != skip_attribute;
   if (!has_others) return draco::OkStatus();
 
   hf::KdTree3 tree(input_points);
@@ -118,7 +131,8 @@ draco::Status BuildOutputCloud(const draco::PointCloud &input, const hf::PointLi
   hf::ParallelFor(n, threads, [&](size_t i) { nearest[i] = tree.Nearest(resampled[i]).index; });
   for (int a = 0; a < input.num_attributes(); ++a) {
     const draco::PointAttribute *src = input.attribute(a);
-    if (src->attribute_type() == draco::GeometryAttribute::POSITION) continue;
+    if (src->attribute_type() == draco::GeometryAttribute::POSITION || a == skip_attribute)
+      continue;
     draco::GeometryAttribute ga;
     ga.Init(src->attribute_type(), nullptr, src->num_components(), src->data_type(),
             src->normalized(), src->byte_stride(), 0);
@@ -156,9 +170,12 @@ draco::EncoderOptions MakeDracoOptions(const HeightFieldEncoderOptions &o,
 draco::Status EncodeContainer(const draco::PointCloud &pc, const draco::EncoderOptions &options,
                               const std::vector<uint8_t> &geometry_section,
                               const std::vector<uint8_t> &position_section,
-                              draco::EncoderBuffer *out) {
+                              draco::EncoderBuffer *out,
+                              const std::vector<uint8_t> *colour_section = nullptr,
+                              int colour_attribute = -1) {
   out->Clear();
-  HeightFieldPointCloudEncoder encoder(&geometry_section, &position_section);
+  HeightFieldPointCloudEncoder encoder(&geometry_section, &position_section, colour_section,
+                                       colour_attribute);
   encoder.SetPointCloud(pc);
   return encoder.Encode(options, out);
 }
@@ -174,6 +191,12 @@ struct EncoderInput {
   // by pointer so that codec.geometry.reference_mesh stays valid when this struct moves.
   std::shared_ptr<const hf::TriangleMeshDistance> mesh;
   EncodeProgressTracker *progress = nullptr;  // options.progress, fed by the encode; not owned
+  // Colours coded on the grid (ColourCodec::kHeightField and an input with colours): the
+  // input's attribute, its R'G'B' per distinct point, and the bytes the geometry's cuts leave
+  // for the colour section (the split, ChooseColourBytes, settles it in the last cut).
+  int colour_attribute = -1;
+  hf::PointList colours;
+  double colour_reserve_bytes = 0;
 };
 
 // The faces of `options.reference_mesh`, else of `input` if it is a mesh, as a distance
@@ -249,6 +272,19 @@ draco::StatusOr<EncoderInput> PrepareInput(const draco::PointCloud &input,
                               " points are at the same position: there is no surface to code");
     in.points = hf::SelectPoints(in.points, in.input_index);
     if (!in.normals.empty()) in.normals = hf::SelectPoints(in.normals, in.input_index);
+  }
+  if (options.colour_codec == HeightFieldEncoderOptions::ColourCodec::kHeightField) {
+    // RGB only: an alpha channel stays with Draco's coder, which keeps it.
+    in.colour_attribute = ColourAttributeId(input);
+    if (in.colour_attribute >= 0 && input.attribute(in.colour_attribute)->num_components() != 3)
+      in.colour_attribute = -1;
+    if (in.colour_attribute >= 0) {
+      in.colours = ExtractColours(input);
+      for (const hf::Vec3 &c : in.colours)
+        if (!c.allFinite()) return InvalidParameter("the point cloud has non-finite colours");
+      if (in.input_index.size() < in.input_points)
+        in.colours = hf::SelectPoints(in.colours, in.input_index);
+    }
   }
   in.codec = ToCodecOptions(options);
   double open_borders = 0.0;
@@ -571,9 +607,110 @@ bool Improves(bool met, double error, bool other_met, double other_error) {
 // How EncodeWithInput runs: the grid search encodes its candidates without the trials (small
 // patches to the layer, finer layer cells, wavelet levels per patch) and keeps the prepared
 // field of each, then runs them once, on the chosen density's.
+// The colours of the decoded points, ready to code on the grid, and what they cost before
+// any coding: the resampled colours against the input's (MPEG's colour error, both ways,
+// the worse, (6 Y + Cb + Cr) / 8 weighted, on up to 2^16 points per direction).
+struct GridColours {
+  hf::PreparedColours prepared;
+  double resampling_mse = 0;
+  size_t points = 0;
+};
+
+draco::StatusOr<GridColours> PrepareGridColours(const EncoderInput &in,
+                                                const hf::GeometrySection &geometry,
+                                                const hf::PointList &grid,
+                                                const hf::PointList &layer, int threads) {
+  hf::PointList targets = grid;
+  targets.insert(targets.end(), layer.begin(), layer.end());
+  GridColours out;
+  out.points = targets.size();
+  if (targets.empty()) return out;
+  // The nearest-point means, not a Gaussian of the k nearest (ResampleColours): autzen_trim at
+  // 5 bpp, Y-PSNR 36.77 against 34.69 dB (the Gaussian blurs the colours the metric compares
+  // point by point).
+  auto ycbcr_or = hf::ResampleColoursByNearest(in.points, in.colours, targets, threads);
+  if (!ycbcr_or.ok()) return ToDracoStatus(ycbcr_or.status());
+  const hf::PointList &ycbcr = ycbcr_or.value();
+  const hf::PointList grid_ycbcr(ycbcr.begin(), ycbcr.begin() + static_cast<std::ptrdiff_t>(grid.size()));
+  const hf::PointList layer_ycbcr(ycbcr.begin() + static_cast<std::ptrdiff_t>(grid.size()),
+                                  ycbcr.end());
+  auto prepared_or = hf::PrepareColours(geometry.patches, geometry.layouts, grid_ycbcr, layer_ycbcr,
+                                        geometry.mask_bytes, threads);
+  if (!prepared_or.ok()) return ToDracoStatus(prepared_or.status());
+  out.prepared = std::move(prepared_or).value();
+  auto weighted = [](const hf::Vec3 &a, const hf::Vec3 &b) {
+    double sum = 0;
+    for (int c = 0; c < 3; ++c) sum += hf::kColourChannelWeights[c] * (a[c] - b[c]) * (a[c] - b[c]);
+    return sum;
+  };
+  constexpr size_t kSamples = 1 << 16;
+  auto direction = [&](const hf::PointList &from, const hf::PointList &to,
+                       const std::function<hf::Vec3(size_t)> &from_colour,
+                       const std::function<hf::Vec3(size_t)> &to_colour) {
+    const hf::KdTree3 tree(to);
+    const size_t stride = std::max<size_t>(1, from.size() / kSamples);
+    double sum = 0;
+    size_t count = 0;
+    for (size_t i = 0; i < from.size(); i += stride, ++count)
+      sum += weighted(from_colour(i), to_colour(tree.Nearest(from[i]).index));
+    return count ? sum / static_cast<double>(count) : 0.0;
+  };
+  auto input_colour = [&](size_t i) { return hf::Bt709YCbCr(in.colours[i]); };
+  auto cell_colour = [&](size_t i) { return ycbcr[i]; };
+  out.resampling_mse = std::max(direction(in.points, targets, input_colour, cell_colour),
+                                direction(targets, in.points, cell_colour, input_colour));
+  return out;
+}
+
+// Bytes for the colour section, with the geometry's wavelets taking the rest of what
+// `shared_bytes` (both together) gives: the split that maximises geometry PSNR + weight x
+// colour PSNR, i.e. minimises log D_g + weight log D_c. Each error is what the file measured
+// or estimated for the resampled points (not made smaller by any rate) plus the coding error
+// at the split, read off the rate-distortion points of both embedded streams; docs/colour.md.
+double ChooseColourBytes(const hf::PreparedHeightField &geometry, double geometry_mse,
+                         double geometry_bytes_now, const GridColours &colours,
+                         double shared_bytes, double weight) {
+  std::vector<hf::PatchRateDistortion> curves(geometry.encodings.size());
+  for (size_t i = 0; i < curves.size(); ++i)
+    for (const hf::TarpTruncationPoint &p : geometry.encodings[i].points)
+      curves[i].points.push_back(hf::RatePoint{p.passes ? p.bytes : 0, p.distortion});
+  const double grid_points = std::max<double>(1.0, static_cast<double>(geometry.resampled_points));
+  auto geometry_coding = [&](double bytes) {
+    auto a = hf::AllocateForRate(curves, 8.0 * std::max(0.0, bytes));
+    return a.ok() ? a.value().total_distortion / grid_points : 0.0;
+  };
+  const double colour_points = std::max<double>(1.0, static_cast<double>(colours.points));
+  // What the measured error holds beyond the coding: at least a tenth of it (the two are
+  // not exactly additive).
+  const double geometry_floor =
+      std::max(0.1 * geometry_mse, geometry_mse - geometry_coding(geometry_bytes_now));
+  const double colour_floor = std::max(colours.resampling_mse, 1e-3);
+  // The layer's colours and the header cost about this much whatever the planes get.
+  const double colour_fixed = 4.0 + 0.25 * static_cast<double>(colours.prepared.encodings.size()) +
+                              0.5 * static_cast<double>(colours.prepared.layer_ycbcr.size());
+  constexpr int kSteps = 96;
+  double best_bytes = 0, best_cost = INFINITY;
+  for (int k = 0; k <= kSteps; ++k) {
+    const double colour_bytes = shared_bytes * 0.8 * k / kSteps;
+    const double planes = std::max(0.0, colour_bytes - colour_fixed);
+    const double dg = geometry_floor + geometry_coding(shared_bytes - colour_bytes);
+    const double dc =
+        colour_floor + hf::ColourPlanesDistortion(colours.prepared, planes) / colour_points;
+    const double cost = std::log(dg) + weight * std::log(dc);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best_bytes = colour_bytes;
+    }
+  }
+  return best_bytes;
+}
+
 struct EncodePass {
   const hf::PreparedHeightField *prepared = nullptr;  // made here if null
   bool trials = true;
+  // Colours coded on the grid (in.colour_attribute >= 0) in this pass; else only their
+  // reserve is left free (the grid search's candidates).
+  bool colours = true;
   std::unique_ptr<hf::PreparedHeightField> *prepared_out = nullptr;  // the one made here
 };
 
@@ -636,6 +773,10 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     no_layer.section = std::move(empty_layer).value();
   }
   hf::PointLayerChoice layer = no_layer;
+  const bool grid_colours = in.colour_attribute >= 0;
+  double colour_reserve = grid_colours ? in.colour_reserve_bytes : 0.0;
+  // The colour coder's type byte and attribute descriptor.
+  constexpr double kColourDescriptorBytes = 8;
   std::unique_ptr<draco::PointCloud> decoded_cloud;
   draco::EncoderOptions draco_options = draco::EncoderOptions::CreateDefaultOptions();
   std::vector<uint8_t> geometry_bytes;
@@ -659,7 +800,8 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     output.insert(output.end(), layer.decoded.begin(), layer.decoded.end());
     decoded_cloud = std::make_unique<draco::PointCloud>();
     DRACO_RETURN_IF_ERROR(BuildOutputCloud(input, points, in.input_index, output,
-                                           options.threads, decoded_cloud.get()));
+                                           options.threads, decoded_cloud.get(),
+                                           grid_colours ? in.colour_attribute : -1));
     draco_options = MakeDracoOptions(options, *decoded_cloud);
     // Everything but the wavelet data: measure it with an empty position section.
     auto empty_or = hf::AssemblePositionSection(
@@ -668,7 +810,9 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     const hf::PositionSection &empty = empty_or.value();
     DRACO_RETURN_IF_ERROR(
         EncodeContainer(*decoded_cloud, draco_options, geometry_bytes, empty.bytes, out));
-    const double overhead_bytes = static_cast<double>(out->size() - empty.bytes.size());
+    // The colour section, coded last, gets its reserve (and its descriptor a few bytes).
+    const double overhead_bytes = static_cast<double>(out->size() - empty.bytes.size()) +
+                                  (grid_colours ? colour_reserve + kColourDescriptorBytes : 0.0);
     if (quality_target) {
       if (!searched) {
         DRACO_ASSIGN_OR_RETURN(QualitySearchResult found,
@@ -995,6 +1139,61 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     }
   }
   if (in.progress) in.progress->StageDone("trials");
+  // Colours on the grid: the decoded points' colours, the split of the bits (the geometry is
+  // cut again in its share), the colour section, and the colours the decoder will give.
+  hf::ColourSection colour_section;
+  std::vector<uint8_t> decoded_rgb;
+  const bool code_colours = grid_colours && pass.colours;
+  if (code_colours) {
+    DRACO_ASSIGN_OR_RETURN(GridColours colours, PrepareGridColours(in, geometry, resampled,
+                                                                   layer.decoded, options.threads));
+    hf::ColourTarget colour_target;
+    if (lossless) {
+      colour_target.kind = hf::ColourTarget::Kind::kLossless;
+    } else if (quality_target) {
+      // A quality target is the geometry's: colours a tenth (10 dB) below what the
+      // resampling costs them, which leaves that visible error unchanged.
+      colour_target.kind = hf::ColourTarget::Kind::kMeanSquaredError;
+      colour_target.value = std::max(0.25, 0.1 * colours.resampling_mse);
+    } else {
+      if (options.colour_bits_per_point <= 0) {
+        if (error < 0) error = measure();
+        const double shared = position_budget + colour_reserve;
+        const double chosen = ChooseColourBytes(*prepared, error * error, position_budget, colours,
+                                                shared, options.colour_weight);
+        if (options.log) {
+          char line[200];
+          std::snprintf(line, sizeof(line),
+                        "  colour share: %.0f bytes of %.0f (reserved %.0f; resampled colours' "
+                        "error %.2f)",
+                        chosen, shared, colour_reserve, colours.resampling_mse);
+          options.log(line);
+        }
+        if (std::abs(chosen - colour_reserve) > std::max(16.0, 0.002 * shared)) {
+          colour_reserve = chosen;
+          DRACO_RETURN_IF_ERROR(cut());
+        }
+      }
+      colour_target.kind = hf::ColourTarget::Kind::kSectionBytes;
+      colour_target.value = std::floor(colour_reserve);
+    }
+    auto colour_or = hf::EncodeColourSection(colours.prepared, colour_target);
+    if (!colour_or.ok()) return ToDracoStatus(colour_or.status());
+    colour_section = std::move(colour_or).value();
+    decoded_rgb.resize(3 * colours.points);
+    size_t used = 0;
+    const hf::Status colour_decoded =
+        hf::DecodeColourSection(geometry, layer.decoded.size(), colour_section.bytes.data(),
+                                colour_section.bytes.size(), &used, decoded_rgb.data(), nullptr,
+                                options.threads);
+    if (!colour_decoded.ok()) return ToDracoStatus(colour_decoded);
+    rep.colour_coded = true;
+    rep.colour_bits = 8 * colour_section.bytes.size();
+    rep.colour_layer_bits = 8 * colour_section.layer_bytes;
+    rep.colour_coding_mse =
+        colour_section.distortion / std::max<double>(1.0, static_cast<double>(colours.points));
+    rep.colour_resampling_mse = colours.resampling_mse;
+  }
   decoded_points.insert(decoded_points.end(), layer.decoded.begin(), layer.decoded.end());
   draco::PointCloud &decoded = *decoded_cloud;
   draco::PointAttribute *pos =
@@ -1005,8 +1204,22 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
                           static_cast<float>(p.z())};
     pos->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), xyz);
   }
-  DRACO_RETURN_IF_ERROR(
-      EncodeContainer(decoded, draco_options, geometry_bytes, section.bytes, out));
+  int colour_id = -1;
+  if (code_colours) {
+    if (decoded_rgb.size() != 3 * decoded_points.size())
+      return Error("internal: colours and points differ in number");
+    draco::GeometryAttribute colour;
+    colour.Init(draco::GeometryAttribute::COLOR, nullptr, 3, draco::DT_UINT8, true, 3, 0);
+    colour_id = decoded.AddAttribute(colour, true, static_cast<uint32_t>(decoded_points.size()));
+    if (colour_id < 0) return Error("cannot create the colour attribute");
+    draco::PointAttribute *att = decoded.attribute(colour_id);
+    att->set_unique_id(input.attribute(in.colour_attribute)->unique_id());
+    for (size_t i = 0; i < decoded_points.size(); ++i)
+      att->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)),
+                             &decoded_rgb[3 * i]);
+  }
+  DRACO_RETURN_IF_ERROR(EncodeContainer(decoded, draco_options, geometry_bytes, section.bytes, out,
+                                        code_colours ? &colour_section.bytes : nullptr, colour_id));
 
   rep.dropped_patches = full.patches.patches.size() - prepared->patches.patches.size();
   rep.layer_points = layer.decoded.size();
@@ -1025,7 +1238,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   rep.wavelet_bits = section.wavelet_bytes * 8;
   rep.container_bits = rep.file_bytes * 8 - rep.stream_header_bits - rep.patch_header_bits -
                        rep.mask_bits - rep.layer_bits - rep.wavelet_header_bits -
-                       rep.wavelet_bits;
+                       rep.wavelet_bits - rep.colour_bits;
   if (options.target_psnr <= 0) rep.target_met = section.target_met;
   rep.bbox_diagonal = diagonal;
   rep.estimated_height_rms_units =
@@ -1062,8 +1275,18 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   HeightFieldEncodeReport &rep = report ? *report : local_report;
   DRACO_ASSIGN_OR_RETURN(EncoderInput in, PrepareInput(input, options));
   // A given scale, or a quality target: one encode. Else the grid density is searched below.
-  const double target_bpp = TargetBitsPerPoint(options, in.input_points);
   const bool rate_target = options.target_psnr <= 0 && !options.all_bitplanes;
+  // The grid density is chosen for the geometry's share of the rate: with colours on the grid,
+  // what their first reserve leaves (-color_bpp, else a quarter, at most 1.5 bits per point,
+  // until the split is settled in the last cut).
+  double target_bpp = TargetBitsPerPoint(options, in.input_points);
+  if (in.colour_attribute >= 0 && rate_target) {
+    const double colour_bpp = options.colour_bits_per_point > 0
+                                  ? options.colour_bits_per_point
+                                  : std::min(0.25 * target_bpp, 1.5);
+    in.colour_reserve_bytes = colour_bpp * static_cast<double>(in.input_points) / 8.0;
+    target_bpp -= colour_bpp;
+  }
   // Progress: one encode, or a search of typically 3 to 5 grid densities (4 expected).
   const bool searched = options.sampling_scale <= 0 && rate_target;
   EncodeProgressTracker progress(options.progress, searched ? 4 : 1, searched);
@@ -1114,6 +1337,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
     hf::PointList &decoded = c->decoded;
     EncodePass pass;
     pass.trials = false;
+    pass.colours = false;
     pass.prepared_out = &c->prepared;
     DRACO_RETURN_IF_ERROR(
         EncodeWithInput(input, in, options, &c->bytes, &c->report, &decoded, &meter, pass));

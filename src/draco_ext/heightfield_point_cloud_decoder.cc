@@ -88,6 +88,11 @@ bool HeightFieldPointCloudDecoder::CreateAttributesDecoder(int32_t att_decoder_i
   if (type == kHeightFieldAttributesDecoderType) {
     return SetAttributesDecoder(att_decoder_id, std::make_unique<HeightFieldAttributesDecoder>(this));
   }
+  if (type == kHeightFieldColourDecoderType) {
+    if (!AddOtherAttributeBytes(3)) return false;
+    return SetAttributesDecoder(att_decoder_id,
+                                std::make_unique<HeightFieldColourAttributesDecoder>(this));
+  }
   if (type == kSequentialAttributesDecoderType) {
     return SetAttributesDecoder(
         att_decoder_id,

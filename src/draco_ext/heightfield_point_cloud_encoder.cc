@@ -30,13 +30,22 @@ bool HeightFieldPointCloudEncoder::GenerateAttributesEncoder(int32_t att_id) {
   // replaces the attribute ids of an encoder holding two or more attributes by their local
   // indices (0, 1, ...), which would point a shared controller at the positions.
   for (int i = 0; i < pc->num_attributes(); ++i) {
-    if (i == position_id) continue;
+    if (i == position_id || (colour_section_ != nullptr && i == colour_attribute_id_)) continue;
     AddAttributesEncoder(std::make_unique<draco::SequentialAttributeEncodersController>(
         std::make_unique<draco::LinearSequencer>(pc->num_points()), i));
     encoder_types_.push_back(kSequentialAttributesDecoderType);
   }
   AddAttributesEncoder(std::make_unique<HeightFieldAttributesEncoder>(position_id, position_section_));
   encoder_types_.push_back(kHeightFieldAttributesDecoderType);
+  if (colour_section_ != nullptr) {
+    const draco::PointAttribute *colour = pc->attribute(colour_attribute_id_);
+    if (colour == nullptr || colour->attribute_type() != draco::GeometryAttribute::COLOR ||
+        colour->data_type() != draco::DT_UINT8 || colour->num_components() != 3)
+      return false;
+    AddAttributesEncoder(
+        std::make_unique<HeightFieldColourAttributesEncoder>(colour_attribute_id_, colour_section_));
+    encoder_types_.push_back(kHeightFieldColourDecoderType);
+  }
   return true;
 }
 

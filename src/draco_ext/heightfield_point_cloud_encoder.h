@@ -4,8 +4,9 @@
 //
 // Layout after the Draco header (docs/bitstream.md): geometry section; one byte = number of
 // attributes encoders; their type bytes; their attribute descriptors; then the attribute data:
-// Draco's sequential coders for every non-position attribute first, the height-field position
-// section last, so that the embedded wavelet data ends the file.
+// Draco's sequential coders for every other attribute first, then the height-field position
+// section and (if colours are coded on the grid) the colour section, so that the embedded
+// wavelet data ends the file.
 #ifndef DRACO_EXT_HEIGHTFIELD_POINT_CLOUD_ENCODER_H_
 #define DRACO_EXT_HEIGHTFIELD_POINT_CLOUD_ENCODER_H_
 
@@ -18,10 +19,16 @@ namespace hfdraco {
 
 class HeightFieldPointCloudEncoder : public draco::PointCloudEncoder {
  public:
-  // Both sections must outlive the encoder.
+  // The sections must outlive the encoder. With a colour section, the attribute
+  // `colour_attribute_id` (COLOR, DT_UINT8 x 3) is coded by it, after the positions.
   HeightFieldPointCloudEncoder(const std::vector<uint8_t> *geometry_section,
-                               const std::vector<uint8_t> *position_section)
-      : geometry_section_(geometry_section), position_section_(position_section) {}
+                               const std::vector<uint8_t> *position_section,
+                               const std::vector<uint8_t> *colour_section = nullptr,
+                               int colour_attribute_id = -1)
+      : geometry_section_(geometry_section),
+        position_section_(position_section),
+        colour_section_(colour_section),
+        colour_attribute_id_(colour_attribute_id) {}
 
   uint8_t GetEncodingMethod() const override;
 
@@ -34,6 +41,8 @@ class HeightFieldPointCloudEncoder : public draco::PointCloudEncoder {
  private:
   const std::vector<uint8_t> *geometry_section_;
   const std::vector<uint8_t> *position_section_;
+  const std::vector<uint8_t> *colour_section_;
+  int colour_attribute_id_;
   std::vector<uint8_t> encoder_types_;  // per attributes encoder, in creation order
 };
 

@@ -15,6 +15,9 @@ constexpr uint8_t kHeightFieldEncodingMethod = 0xC8;
 // sequential attribute coders used for the other attributes in our container.
 constexpr uint8_t kHeightFieldAttributesDecoderType = 0xC8;
 constexpr uint8_t kSequentialAttributesDecoderType = 0x00;
+// The height-field colour coder (docs/bitstream.md section 4): the COLOR attribute, as 8-bit
+// R'G'B', coded on the patch grids.
+constexpr uint8_t kHeightFieldColourDecoderType = 0xC9;
 
 }  // namespace hfdraco
 

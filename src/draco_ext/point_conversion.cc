@@ -37,16 +37,26 @@ hf::PointList ExtractVec3Attribute(const draco::PointCloud &pc,
   return {};
 }
 
-hf::PointList ExtractColours(const draco::PointCloud &pc) {
+int ColourAttributeId(const draco::PointCloud &pc) {
   for (int i = 0; i < pc.NumNamedAttributes(draco::GeometryAttribute::COLOR); ++i) {
     const draco::PointAttribute *att = pc.GetNamedAttribute(draco::GeometryAttribute::COLOR, i);
     if (att == nullptr || (att->num_components() != 3 && att->num_components() != 4)) continue;
+    const draco::DataType t = att->data_type();
+    if (t == draco::DT_UINT8 || t == draco::DT_UINT16 || t == draco::DT_FLOAT32)
+      return pc.GetNamedAttributeId(draco::GeometryAttribute::COLOR, i);
+  }
+  return -1;
+}
+
+hf::PointList ExtractColours(const draco::PointCloud &pc) {
+  const int id = ColourAttributeId(pc);
+  if (id >= 0) {
+    const draco::PointAttribute *att = pc.attribute(id);
     double scale = 0;
     switch (att->data_type()) {
       case draco::DT_UINT8: scale = 1.0; break;
       case draco::DT_UINT16: scale = 1.0 / 257.0; break;
-      case draco::DT_FLOAT32: scale = 255.0; break;
-      default: continue;
+      default: scale = 255.0; break;
     }
     hf::PointList out(pc.num_points());
     for (draco::PointIndex p(0); p < pc.num_points(); ++p) {

@@ -23,6 +23,8 @@ hf::PointList ExtractVec3Attribute(const draco::PointCloud &pc,
 // as they are, 16-bit ones / 257, floats x 255; alpha ignored); an empty list if the cloud has
 // none of those types.
 hf::PointList ExtractColours(const draco::PointCloud &pc);
+// The attribute ExtractColours reads (-1 if none).
+int ColourAttributeId(const draco::PointCloud &pc);
 
 // The triangles of `geometry` if it is a draco::Mesh: vertices = the positions of its points
 // (point order), faces = their point indices. A plain point cloud, or a mesh without faces,

@@ -4,9 +4,12 @@ add_library(hfcore STATIC
   parallel.cc
   metrics.cc
   colour_metrics.cc
+  colour_space.cc
   mesh_distance.cc
   encoder.cc
   decoder.cc
+  colour_encoder.cc
+  colour_decoder.cc
   point_layer.cc
   # geometry/: neighbours, normals, MLS, partition, parameterization, resampling
   geometry/neighbours.cc
@@ -19,8 +22,10 @@ add_library(hfcore STATIC
   geometry/rectangle.cc
   geometry/parameterization.cc
   geometry/resampling.cc
+  geometry/colour_resampling.cc
   geometry/height_field_builder.cc
   geometry/unique_points.cc
+  geometry/derived_normals.cc
   patch.cc
   # coding/: arithmetic coder, masks, wavelet, tarp, syntax, rate allocation
   coding/bit_io.cc
@@ -36,6 +41,9 @@ add_library(hfcore STATIC
   coding/rate_allocation.cc
   coding/point_layer_encoder.cc
   coding/point_layer_decoder.cc
+  coding/layer_colours.cc
+  coding/layer_colour_encoder.cc
+  coding/layer_colour_decoder.cc
 )
 target_include_directories(hfcore PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)

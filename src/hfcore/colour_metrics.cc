@@ -53,11 +53,6 @@ PointList ToYCbCr(const PointList &rgb) {
 
 }  // namespace
 
-Vec3 Bt709YCbCr(const Vec3 &rgb) {
-  const double y = 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
-  return Vec3(y, (rgb[2] - y) / 1.8556 + 128.0, (rgb[0] - y) / 1.5748 + 128.0);
-}
-
 StatusOr<ColourErrors> ComputeColourErrors(const PointList &original,
                                            const PointList &original_rgb,
                                            const PointList &decoded, const PointList &decoded_rgb,
@@ -76,6 +71,21 @@ StatusOr<ColourErrors> ComputeColourErrors(const PointList &original,
     e.psnr[c] = mse > 0.0 ? 10.0 * std::log10(255.0 * 255.0 / mse) : INFINITY;
   }
   return e;
+}
+
+StatusOr<ColourErrors> ComputeExactColourBound(const PointList &original,
+                                              const PointList &original_rgb,
+                                              const PointList &decoded, int threads) {
+  HF_RETURN_IF_ERROR(CheckSet(original, original_rgb, "original"));
+  for (const Vec3 &p : decoded)
+    if (!p.allFinite()) return InvalidArgument("colour metrics: the decoded set has a non-finite coordinate");
+  if (decoded.empty()) return InvalidArgument("colour metrics: the decoded set is empty");
+  const KdTree3 tree(original);
+  PointList nearest_rgb(decoded.size());
+  ParallelForRange(decoded.size(), threads, kGrain, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) nearest_rgb[i] = original_rgb[tree.Nearest(decoded[i]).index];
+  });
+  return ComputeColourErrors(original, original_rgb, decoded, nearest_rgb, threads);
 }
 
 }  // namespace hf

@@ -6,15 +6,11 @@
 
 #include <array>
 
+#include "hfcore/colour_space.h"
 #include "hfcore/status.h"
 #include "hfcore/types.h"
 
 namespace hf {
-
-// 8-bit R'G'B' (0..255 each, as doubles) to BT.709 Y'CbCr on the same scale (Cb, Cr offset by
-// 128): Y = 0.2126 R + 0.7152 G + 0.0722 B, Cb = (B - Y) / 1.8556 + 128,
-// Cr = (R - Y) / 1.5748 + 128.
-Vec3 Bt709YCbCr(const Vec3 &rgb);
 
 struct ColourErrors {
   // Mean squared error per channel (Y, Cb, Cr) of the decoded points against their nearest
@@ -32,6 +28,13 @@ StatusOr<ColourErrors> ComputeColourErrors(const PointList &original,
                                            const PointList &original_rgb,
                                            const PointList &decoded, const PointList &decoded_rgb,
                                            int threads = 0);
+
+// The colour error the decoded positions allow when every decoded point takes the colour of
+// its nearest original point (the "exact-colour bound" of a geometry: colour coding against it
+// shows what the colour bits buy). Errors as ComputeColourErrors.
+StatusOr<ColourErrors> ComputeExactColourBound(const PointList &original,
+                                              const PointList &original_rgb,
+                                              const PointList &decoded, int threads = 0);
 
 }  // namespace hf
 

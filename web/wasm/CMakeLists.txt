@@ -31,6 +31,8 @@ set(HFDRACO_DECODER_SOURCES
   ${hf}/patch.cc
   ${hf}/parallel.cc
   ${hf}/decoder.cc
+  ${hf}/colour_decoder.cc
+  ${hf}/colour_space.cc
   ${hf}/coding/bit_io.cc
   ${hf}/coding/syntax.cc
   ${hf}/coding/arithmetic_decoder.cc
@@ -39,6 +41,8 @@ set(HFDRACO_DECODER_SOURCES
   ${hf}/coding/tarp_decoder.cc
   ${hf}/coding/tarp_interleave.cc
   ${hf}/coding/point_layer_decoder.cc
+  ${hf}/coding/layer_colours.cc
+  ${hf}/coding/layer_colour_decoder.cc
   ${ext}/status_convert.cc
   ${ext}/decode.cc
   ${ext}/heightfield_decoder.cc
@@ -160,6 +164,7 @@ set(HFDRACO_ENCODER_SOURCES
   ${hf}/metrics.cc
   ${hf}/mesh_distance.cc
   ${hf}/encoder.cc
+  ${hf}/colour_encoder.cc
   ${hf}/geometry/neighbours.cc
   ${hf}/geometry/normals.cc
   ${hf}/geometry/mls.cc
@@ -170,13 +175,16 @@ set(HFDRACO_ENCODER_SOURCES
   ${hf}/geometry/rectangle.cc
   ${hf}/geometry/parameterization.cc
   ${hf}/geometry/resampling.cc
+  ${hf}/geometry/colour_resampling.cc
   ${hf}/geometry/height_field_builder.cc
   ${hf}/geometry/unique_points.cc
+  ${hf}/geometry/derived_normals.cc
   ${hf}/coding/arithmetic_encoder.cc
   ${hf}/coding/mask_encoder.cc
   ${hf}/coding/tarp_encoder.cc
   ${hf}/coding/rate_allocation.cc
   ${hf}/coding/point_layer_encoder.cc
+  ${hf}/coding/layer_colour_encoder.cc
   ${hf}/point_layer.cc
   ${ext}/point_conversion.cc
   ${ext}/encode_progress.cc

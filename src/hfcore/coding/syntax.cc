@@ -294,6 +294,64 @@ Status ParsePositionHeader(const StreamHeader &s, uint32_t num_patches, BitReade
   return Status::Ok();
 }
 
+namespace {
+
+// The plane headers' exponents are coded from the colour section's own finest plane.
+StreamHeader ColourPlaneScale(int8_t min_exponent) {
+  StreamHeader s;
+  s.height_min_exponent = min_exponent;
+  return s;
+}
+
+}  // namespace
+
+void WriteColourHeader(const ColourHeader &h, bool has_layer, BitWriter *w) {
+  w->WriteBits(h.version, 4);
+  w->WriteBits(static_cast<uint8_t>(h.min_exponent), 8);
+  const StreamHeader scale = ColourPlaneScale(h.min_exponent);
+  for (const WaveletStreamHeader &p : h.planes) WriteWaveletStreamHeader(scale, p, w);
+  if (has_layer) {
+    w->WriteBits(h.layer_step_exponent, 4);
+    w->WriteExpGolomb(h.layer_bytes, 10);
+  }
+  w->WriteExpGolomb(h.stream_bytes, 10);
+}
+
+Status ParseColourHeader(uint32_t num_patches, bool has_layer, BitReader *r, ColourHeader *h) {
+  h->version = static_cast<uint8_t>(r->ReadBits(4));
+  h->min_exponent = static_cast<int8_t>(static_cast<uint8_t>(r->ReadBits(8)));
+  if (!r->ok()) return CorruptData("colour section header is truncated");
+  if (h->version != kColourSyntaxVersion)
+    return CorruptData("colour section: unknown version " + std::to_string(h->version));
+  if (h->min_exponent < -16 || h->min_exponent > 8)
+    return CorruptData("colour section: finest bit plane out of range");
+  // Each plane header takes at least one bit.
+  const uint64_t planes = 3ull * num_patches;
+  if (planes > r->bits_left()) return CorruptData("colour section header is truncated");
+  h->planes.assign(planes, WaveletStreamHeader());
+  const StreamHeader scale = ColourPlaneScale(h->min_exponent);
+  for (WaveletStreamHeader &p : h->planes) {
+    const Status s = ParseWaveletStreamHeader(scale, r, &p);
+    if (!s.ok()) return CorruptData("colour section: " + s.message());
+  }
+  h->layer_step_exponent = 0;
+  h->layer_bytes = 0;
+  if (has_layer) {
+    h->layer_step_exponent = static_cast<uint8_t>(r->ReadBits(4));
+    const uint64_t bytes = r->ReadExpGolomb(10);
+    if (!r->ok()) return CorruptData("colour section header is truncated");
+    if (h->layer_step_exponent > kMaxColourLayerStepExponent)
+      return CorruptData("colour section: layer step out of range");
+    if (bytes > 0xffffffffu) return CorruptData("colour section: layer stream too long");
+    h->layer_bytes = static_cast<uint32_t>(bytes);
+  }
+  const uint64_t bytes = r->ReadExpGolomb(10);
+  if (!r->ok()) return CorruptData("colour section header is truncated");
+  if (bytes > 0xffffffffu) return CorruptData("colour section: stream too long");
+  h->stream_bytes = static_cast<uint32_t>(bytes);
+  return Status::Ok();
+}
+
 uint64_t MinMaskBytes(uint64_t total_cells) {
   return (total_cells + kMaxCellsPerMaskByte - 1) / kMaxCellsPerMaskByte;
 }

@@ -135,6 +135,24 @@ void WritePositionHeader(const StreamHeader &s, const PositionHeader &h, BitWrit
 Status ParsePositionHeader(const StreamHeader &s, uint32_t num_patches, BitReader *r,
                            PositionHeader *h);
 
+// The colour section (the height-field colour coder's data, docs/bitstream.md section 4):
+// three planes per patch (Y', Cb, Cr, patch order) coded like the heights on the patch's
+// mask, the point layer's colours on their own, then one tarp stream of all planes.
+constexpr uint8_t kColourSyntaxVersion = 1;
+constexpr int kMaxColourLayerStepExponent = 8;  // layer colours quantized in steps of 2^0..2^8
+struct ColourHeader {
+  uint8_t version = kColourSyntaxVersion;
+  int8_t min_exponent = -1;                 // finest bit plane of every plane: 2^min_exponent
+  std::vector<WaveletStreamHeader> planes;  // 3 per patch
+  // Only when the point layer has points: its colours' step exponent and stream length.
+  uint8_t layer_step_exponent = 0;
+  uint32_t layer_bytes = 0;
+  uint32_t stream_bytes = 0;  // the tarp stream of all planes
+};
+// Writes planes.size() plane headers; the parser reads 3 * num_patches of them.
+void WriteColourHeader(const ColourHeader &h, bool has_layer, BitWriter *w);
+Status ParseColourHeader(uint32_t num_patches, bool has_layer, BitReader *r, ColourHeader *h);
+
 // Version 4, after the geometry section: points coded on their own, on a grid of cells of
 // side 2^step_exponent whose corner is box_min + origin * 2^step_exponent, 2^bits[a] cells
 // along axis a; a point decodes to the centre of its cell. The kd-tree of split counts that
