@@ -42,7 +42,7 @@ extern "C" {
 #endif
 
 /* Version of this interface; raised when a function is added (never changed or removed). */
-#define HFDRACO_C_API_VERSION 1
+#define HFDRACO_C_API_VERSION 2  /* 2: hfdraco_encode_options_set_color_codec */
 
 /* Draco's draco::Status codes, plus out-of-memory. */
 typedef enum hfdraco_status {
@@ -111,7 +111,13 @@ HFDRACO_C_EXPORT hfdraco_status hfdraco_encode_options_set_method(hfdraco_encode
  * that flag takes it (text); ranges and messages are the tool's. Same options, same bytes.
  *   every method:   qp qt qn qg cl (negative qt/qn/qg = skip that attribute, as --skip)
  *   heightfield:    bpp bytes psnr all_bitplanes split_angle merge_angle max_patches scale
- *                   precompensate zero_padding levels threads
+ *                   quality_metric trim_borders precompensate zero_padding levels
+ *                   color_codec color_weight color_bpp threads
+ * Colours (docs/colour.md): color_codec "heightfield" (the default: RGB colours are coded on
+ * the patch grids and share the rate target with the geometry; RGBA stays with Draco's coder)
+ * or "draco" (carried by Draco's attribute coder, as the other attributes); color_weight in
+ * [0, 1000] (default 1: the split of the rate maximises geometry PSNR + weight x colour PSNR);
+ * color_bpp in (0, 1000] pins the colour share instead (bits per input point, below bpp).
  * Switches (all_bitplanes, zero_padding) take "1" (on) or "0" (off). Setting a key again
  * replaces its value. A value out of range is refused here; options that do not fit together
  * (two rate targets, a height-field option with a stock method) are refused by hfdraco_encode. */
@@ -120,6 +126,15 @@ HFDRACO_C_EXPORT hfdraco_status hfdraco_encode_options_set(hfdraco_encode_option
 /* The same with a number (integers for integer options; 0 or 1 for switches). */
 HFDRACO_C_EXPORT hfdraco_status hfdraco_encode_options_set_number(
     hfdraco_encode_options *options, const char *key, double value);
+/* Colour codec of the height-field method: the option color_codec by an enum (the same as
+ * hfdraco_encode_options_set(options, "color_codec", "heightfield" or "draco")). */
+typedef enum hfdraco_color_codec {
+  HFDRACO_COLOR_HEIGHTFIELD = 0, /* coded on the patch grids (the default) */
+  HFDRACO_COLOR_DRACO = 1        /* carried by Draco's attribute coder */
+} hfdraco_color_codec;
+/* INVALID_PARAMETER for a value that is neither. Since C API version 2. */
+HFDRACO_C_EXPORT hfdraco_status hfdraco_encode_options_set_color_codec(
+    hfdraco_encode_options *options, hfdraco_color_codec codec);
 /* Progress lines of the height-field encoder (stage names and times); NULL for none. Calls
  * never overlap and all happen before hfdraco_encode returns. */
 typedef void (*hfdraco_log_function)(const char *line, void *user_data);
@@ -151,7 +166,10 @@ HFDRACO_C_EXPORT void hfdraco_buffer_destroy(hfdraco_buffer *buffer);
 /* Encodes `cloud` into a Draco file (.drc bytes). `options` may be NULL (height field, 2 bits
  * per point). `report` may be NULL; else it receives input_points, file_bytes, bits_per_point
  * and, for the height-field method, the fields of hfdraco::HeightFieldEncodeReport (patches,
- * output_points, mask_bits, wavelet_bits, target_met, measured_e_rms_units, ...). */
+ * output_points, mask_bits, wavelet_bits, target_met, measured_e_rms_units, ...), with the
+ * colours coded on the grid: colour_coded (1 or 0), colour_bits (not in container_bits when
+ * coded), colour_layer_bits (the point layer's part of them), colour_coding_mse and
+ * colour_resampling_mse (the encoder's estimates, (6 Y + Cb + Cr) / 8 weighted, 8-bit units). */
 HFDRACO_C_EXPORT hfdraco_status hfdraco_encode(const hfdraco_point_cloud *cloud,
                                                const hfdraco_encode_options *options,
                                                hfdraco_buffer **out, hfdraco_report **report);
@@ -169,7 +187,11 @@ HFDRACO_C_EXPORT hfdraco_status hfdraco_decode(const void *data, size_t size,
  * identical sets), mls_failures_decoded, mls_failures_original, d1_mse_*, d1_rms, d1_psnr,
  * d2_mse_*, d2_rms, d2_psnr, hausdorff, hausdorff_decoded_to_original,
  * hausdorff_original_to_decoded. Normals of either cloud serve D2, as in hfdraco_metrics.
- * threads <= 0: all cores. */
+ * Where both clouds have colours (their RGB; alpha is ignored), MPEG's colour error as in
+ * hfdraco_metrics -json: color_mse_{y,cb,cr}_decoded_to_original,
+ * color_mse_{y,cb,cr}_original_to_decoded, color_psnr_{y,cb,cr} (BT.709 Y'CbCr, 8-bit); where
+ * `original` has colours, color_bound_psnr_{y,cb,cr} (the exact-colour bound: `decoded`'s
+ * positions with the nearest original colours). threads <= 0: all cores. */
 HFDRACO_C_EXPORT hfdraco_status hfdraco_compute_metrics(const hfdraco_point_cloud *original,
                                                         const hfdraco_point_cloud *decoded,
                                                         int threads, int flags,

@@ -3,6 +3,7 @@
     import numpy as np, hfdraco
     data = hfdraco.encode(points, bpp=2.0)           # points: (N, 3) array -> .drc bytes
     cloud = hfdraco.decode(data)                      # cloud.points: (M, 3) float32
+    data = hfdraco.encode(points, colors=rgb, bpp=6)  # colours coded on the grid, in the 6 bits
 
 Files are Draco containers (.drc): ``decode`` reads every Draco file, height-field or stock, and
 ``encode(..., method="kd_tree")`` writes Draco's own methods, byte for byte as hfdraco_encoder
@@ -168,10 +169,11 @@ def _make_cloud(points, normals=None, colors=None, context="hfdraco"):
 
 # Python keyword -> C API option key (hfdraco_encoder's flag name without the dash).
 _HEIGHTFIELD_OPTIONS = ("split_angle", "merge_angle", "max_patches", "scale", "precompensate",
-                        "levels", "threads")
+                        "levels", "threads", "color_codec", "color_weight", "color_bpp")
+_COLOR_CODECS = ("heightfield", "draco")
 
 
-def _options(method, rates, qp, qt, qn, qg, cl, heightfield, log):
+def _options(method, rates, qp, qt, qn, qg, cl, heightfield, log, color_codec=None):
     handle = _ctypes.c_void_p()
     status = _lib.hfdraco_encode_options_create(_ctypes.byref(handle))
     if status != _capi.OK:
@@ -182,6 +184,15 @@ def _options(method, rates, qp, qt, qn, qg, cl, heightfield, log):
         status = _lib.hfdraco_encode_options_set_method(handle, method.encode())
         if status != _capi.OK:
             _raise(status, "hfdraco.encode")
+        if color_codec is not None:
+            if not isinstance(color_codec, str):
+                raise TypeError("color_codec must be a string (%s), got %r" %
+                                (" or ".join(_COLOR_CODECS), color_codec))
+            # The library's message: "option color_codec=...: expects heightfield or draco".
+            status = _lib.hfdraco_encode_options_set(handle, b"color_codec",
+                                                     color_codec.encode())
+            if status != _capi.OK:
+                _raise(status, "hfdraco.encode")
         settings = [("qp", qp), ("qt", qt), ("qn", qn), ("qg", qg), ("cl", cl)]
         settings += list(rates.items()) + list(heightfield.items())
         for key, value in settings:
@@ -209,16 +220,23 @@ def _options(method, rates, qp, qt, qn, qg, cl, heightfield, log):
 def encode_report(points, normals=None, colors=None, method="heightfield", bpp=None, bytes=None,
                   psnr=None, all_bitplanes=False, qp=11, qt=10, qn=8, qg=8, cl=7,
                   split_angle=None, merge_angle=None, max_patches=None, scale=None,
-                  precompensate=None, zero_padding=False, levels=None, threads=None, log=None):
+                  precompensate=None, zero_padding=False, levels=None, threads=None, log=None,
+                  color_codec=None, color_weight=None, color_bpp=None):
     """Like :func:`encode`, returning ``(data, report)``; report is a dict of numbers
     (input_points, file_bytes, bits_per_point and, for the height field, patches,
     output_points, mask_bits, wavelet_bits, target_met, measured_e_rms_units, seconds.<stage>,
-    ...) plus "method" and "geometry_report" (text)."""
+    ...) plus "method" and "geometry_report" (text). The height field's colour entries keep
+    the C++ report's names: colour_coded (1.0 when the colours were coded on the grid, else
+    0.0), colour_bits (then not part of container_bits), colour_layer_bits (the point layer's
+    part), colour_coding_mse and colour_resampling_mse (the encoder's estimates of the
+    (6 Y + Cb + Cr) / 8 weighted squared error per point, 8-bit units)."""
     rates = {"bpp": bpp, "bytes": bytes, "psnr": psnr, "all_bitplanes": all_bitplanes}
     heightfield = {"split_angle": split_angle, "merge_angle": merge_angle,
                    "max_patches": max_patches, "scale": scale, "precompensate": precompensate,
-                   "zero_padding": zero_padding, "levels": levels, "threads": threads}
-    options, callback = _options(method, rates, qp, qt, qn, qg, cl, heightfield, log)
+                   "zero_padding": zero_padding, "levels": levels, "threads": threads,
+                   "color_weight": color_weight, "color_bpp": color_bpp}
+    options, callback = _options(method, rates, qp, qt, qn, qg, cl, heightfield, log,
+                                 color_codec)
     cloud = None
     buffer = _ctypes.c_void_p()
     report = _ctypes.c_void_p()
@@ -244,7 +262,8 @@ def encode_report(points, normals=None, colors=None, method="heightfield", bpp=N
 def encode(points, normals=None, colors=None, method="heightfield", bpp=None, bytes=None,
            psnr=None, all_bitplanes=False, qp=11, qt=10, qn=8, qg=8, cl=7, split_angle=None,
            merge_angle=None, max_patches=None, scale=None, precompensate=None,
-           zero_padding=False, levels=None, threads=None, log=None):
+           zero_padding=False, levels=None, threads=None, log=None, color_codec=None,
+           color_weight=None, color_bpp=None):
     """Encodes a point cloud into Draco file bytes.
 
     points:  (N, 3) array of any real dtype (float64 is rounded to float32, Draco's type)
@@ -259,13 +278,20 @@ def encode(points, normals=None, colors=None, method="heightfield", bpp=None, by
     max_patches, scale (resampled points per input point), precompensate (iterations),
     zero_padding, levels (wavelet), threads (the bytes do not depend on it); log: a callable
     receiving progress lines.
+    Height-field colours (RGB colors; RGBA stay with Draco's coder): color_codec "heightfield"
+    (the default when None: coded on the patch grids, sharing the rate with the geometry) or
+    "draco" (carried by Draco's attribute coder, as normals are); color_weight (0..1000,
+    default 1: the split of the rate maximises geometry PSNR + color_weight x colour PSNR);
+    color_bpp (> 0, at most 1000 and below bpp: pins the colour share in bits per input point
+    instead). Like the other height-field options they are refused with Draco's methods.
     Every method: qp (position bits of Draco's methods, ignored by the height field), qt, qn,
     qg (attribute bits; negative = drop that attribute), cl (compression level 0..10).
     The options are hfdraco_encoder's flags: the same options give the same bytes.
     """
     return encode_report(points, normals, colors, method, bpp, bytes, psnr, all_bitplanes, qp, qt,
                          qn, qg, cl, split_angle, merge_angle, max_patches, scale, precompensate,
-                         zero_padding, levels, threads, log)[0]
+                         zero_padding, levels, threads, log, color_codec=color_codec,
+                         color_weight=color_weight, color_bpp=color_bpp)[0]
 
 
 # ---- Decoding.
@@ -318,23 +344,32 @@ def decode(data):
 # ---- Metrics.
 
 def metrics(original, decoded, original_normals=None, decoded_normals=None, threads=0,
-            raw_points=False):
+            raw_points=False, original_colors=None, decoded_colors=None):
     """hfdraco_metrics' numbers for `decoded` against `original` as a dict: the paper's E_rms
     (e_rms, e_units in 1e-4 of the bounding-box diagonal, psnr), MPEG D1/D2 (d1_rms, d1_psnr,
     d2_rms, d2_psnr, ...), Hausdorff distances, bbox_diagonal, point counts. Either set may be
-    an (N, 3) array or a DecodedPointCloud (its normals then serve D2 unless given)."""
-    def unpack(value, normals):
+    an (N, 3) array or a DecodedPointCloud (its normals then serve D2 and its colors the colour
+    error, unless given). Where both sets have colours (as for encode; alpha is ignored):
+    MPEG's colour PSNR, color_psnr_y, color_psnr_cb, color_psnr_cr (BT.709 Y'CbCr) and their
+    color_mse_<channel>_decoded_to_original / _original_to_decoded; where the original has
+    colours, color_bound_psnr_<channel> (decoded positions with the nearest original
+    colours), as hfdraco_metrics -json."""
+    def unpack(value, normals, colors):
         if isinstance(value, DecodedPointCloud):
-            return value.points, (value.normals if normals is None else normals)
-        return value, normals
+            return (value.points, (value.normals if normals is None else normals),
+                    (value.colors if colors is None else colors))
+        return value, normals, colors
 
-    original, original_normals = unpack(original, original_normals)
-    decoded, decoded_normals = unpack(decoded, decoded_normals)
+    original, original_normals, original_colors = unpack(original, original_normals,
+                                                         original_colors)
+    decoded, decoded_normals, decoded_colors = unpack(decoded, decoded_normals, decoded_colors)
     handles = []
     report = _ctypes.c_void_p()
     try:
-        handles.append(_make_cloud(original, original_normals, None, "hfdraco.metrics (original)"))
-        handles.append(_make_cloud(decoded, decoded_normals, None, "hfdraco.metrics (decoded)"))
+        handles.append(_make_cloud(original, original_normals, original_colors,
+                                   "hfdraco.metrics (original)"))
+        handles.append(_make_cloud(decoded, decoded_normals, decoded_colors,
+                                   "hfdraco.metrics (decoded)"))
         flags = _capi.METRICS_RAW_POINTS if raw_points else 0
         status = _lib.hfdraco_compute_metrics(handles[0], handles[1], int(threads), flags,
                                               _ctypes.byref(report))

@@ -27,6 +27,7 @@
 #include "draco_ext/geometry_io.h"
 #include "draco_ext/stock_encode.h"
 #include "heightfield_flags.h"
+#include "hfcore/colour_metrics.h"
 #include "hfcore/metrics.h"
 #include "hfdraco/hfdraco.h"
 
@@ -332,6 +333,19 @@ draco::Status FromDracoGeometry(const draco::PointCloud &pc, hfdraco_point_cloud
   return draco::OkStatus();
 }
 
+// The R, G, B (0..255) of each point's colour; empty for a cloud without colours.
+hf::PointList ColourList(const hfdraco_point_cloud &cloud) {
+  hf::PointList rgb;
+  if (cloud.color_components <= 0) return rgb;
+  const size_t stride = size_t(cloud.color_components);
+  rgb.resize(cloud.colors.size() / stride);
+  for (size_t i = 0; i < rgb.size(); ++i) {
+    const uint8_t *c = cloud.colors.data() + i * stride;
+    rgb[i] = hf::Vec3(double(c[0]), double(c[1]), double(c[2]));
+  }
+  return rgb;
+}
+
 hf::PointList ToPointList(const std::vector<float> &xyz) {
   hf::PointList points(xyz.size() / 3);
   for (size_t i = 0; i < points.size(); ++i) {
@@ -518,6 +532,26 @@ hfdraco_status hfdraco_encode_options_set_number(hfdraco_encode_options *options
   });
 }
 
+hfdraco_status hfdraco_encode_options_set_color_codec(hfdraco_encode_options *options,
+                                                     hfdraco_color_codec codec) {
+  return Guard([&]() -> hfdraco_status {
+    if (options == nullptr) {
+      return Invalid("hfdraco_encode_options_set_color_codec: options is NULL");
+    }
+    // Read as an int: a C caller may pass any int, which C++ does not allow in an enum whose
+    // values are 0 and 1 (the sanitizers' enum check would flag a plain load).
+    int value = 0;
+    static_assert(sizeof(value) == sizeof(codec), "hfdraco_color_codec is int-sized");
+    std::memcpy(&value, &codec, sizeof(value));
+    if (value != HFDRACO_COLOR_HEIGHTFIELD && value != HFDRACO_COLOR_DRACO) {
+      return Invalid("color codec must be HFDRACO_COLOR_HEIGHTFIELD (0) or HFDRACO_COLOR_DRACO "
+                     "(1), not " + std::to_string(value));
+    }
+    options->values["color_codec"] = value == HFDRACO_COLOR_DRACO ? "draco" : kHeightField;
+    return HFDRACO_OK;
+  });
+}
+
 hfdraco_status hfdraco_encode_options_set_log(hfdraco_encode_options *options,
                                               hfdraco_log_function log, void *user_data) {
   if (options == nullptr) return Invalid("hfdraco_encode_options_set_log: options is NULL");
@@ -621,6 +655,11 @@ hfdraco_status hfdraco_encode(const hfdraco_point_cloud *cloud,
       add("measured_e_rms_units", r.measured_e_rms_units);
       add("estimated_height_rms_units", r.estimated_height_rms_units);
       add("bbox_diagonal", r.bbox_diagonal);
+      add("colour_coded", r.colour_coded ? 1.0 : 0.0);
+      add("colour_bits", double(r.colour_bits));
+      add("colour_layer_bits", double(r.colour_layer_bits));
+      add("colour_coding_mse", r.colour_coding_mse);
+      add("colour_resampling_mse", r.colour_resampling_mse);
       for (const auto &[stage, seconds] : r.stage_seconds) {
         result->entries.emplace_back("seconds." + stage, seconds);
       }
@@ -717,6 +756,34 @@ hfdraco_status hfdraco_compute_metrics(const hfdraco_point_cloud *original,
     add("hausdorff", e.hausdorff);
     add("hausdorff_decoded_to_original", e.hausdorff_decoded_to_original);
     add("hausdorff_original_to_decoded", e.hausdorff_original_to_decoded);
+    // Colours, as hfdraco_metrics -json names them.
+    const hf::PointList original_rgb = ColourList(*original);
+    const hf::PointList decoded_rgb = ColourList(*decoded);
+    static const char *const kChannels[3] = {"y", "cb", "cr"};
+    const int colour_threads = threads > 0 ? threads : 0;
+    if (!original_rgb.empty() && !decoded_rgb.empty()) {
+      const hf::StatusOr<hf::ColourErrors> colour = hf::ComputeColourErrors(
+          original_points, original_rgb, decoded_points, decoded_rgb, colour_threads);
+      if (!colour.ok()) return Invalid(colour.status().message());
+      const hf::ColourErrors &c = colour.value();
+      for (int k = 0; k < 3; ++k) {
+        const std::string channel = kChannels[k];
+        report->entries.emplace_back("color_mse_" + channel + "_decoded_to_original",
+                                     c.mse_decoded_to_original[k]);
+        report->entries.emplace_back("color_mse_" + channel + "_original_to_decoded",
+                                     c.mse_original_to_decoded[k]);
+        report->entries.emplace_back("color_psnr_" + channel, c.psnr[k]);
+      }
+    }
+    if (!original_rgb.empty()) {
+      const hf::StatusOr<hf::ColourErrors> bound = hf::ComputeExactColourBound(
+          original_points, original_rgb, decoded_points, colour_threads);
+      if (!bound.ok()) return Invalid(bound.status().message());
+      for (int k = 0; k < 3; ++k) {
+        report->entries.emplace_back(std::string("color_bound_psnr_") + kChannels[k],
+                                     bound.value().psnr[k]);
+      }
+    }
     *out = report.release();
     return HFDRACO_OK;
   });

@@ -159,7 +159,7 @@ static void CountLine(const char *line, void *user) {
 static void TestHeightFieldRoundTrip(const hfdraco_point_cloud *cloud) {
   hfdraco_encode_options *options = NULL;
   CHECK_OK(hfdraco_encode_options_create(&options));
-  /* Normals and colours (coded by Draco's sequential coders) take ~28 of the 40 bits. */
+  /* Normals (Draco's sequential coder) take ~19 of the 40 bits, the colours (on the grid) ~7. */
   CHECK_OK(hfdraco_encode_options_set_number(options, "bpp", 40));
   CHECK_OK(hfdraco_encode_options_set(options, "threads", "2"));
   CHECK_OK(hfdraco_encode_options_set_log(options, CountLine, &log_lines));
@@ -273,6 +273,178 @@ static void TestKdTreeKeepsColors(const hfdraco_point_cloud *cloud) {
   hfdraco_encode_options_destroy(options);
 }
 
+/* Encodes `cloud` with `options`; the decoded cloud (or NULL), the report in *report. */
+static hfdraco_point_cloud *EncodeDecode(const hfdraco_point_cloud *cloud,
+                                         const hfdraco_encode_options *options,
+                                         hfdraco_report **report, size_t *size) {
+  hfdraco_buffer *buffer = NULL;
+  hfdraco_point_cloud *decoded = NULL;
+  *report = NULL;
+  CHECK_OK(hfdraco_encode(cloud, options, &buffer, report));
+  if (buffer != NULL) {
+    *size = hfdraco_buffer_size(buffer);
+    CHECK_OK(hfdraco_decode(hfdraco_buffer_data(buffer), hfdraco_buffer_size(buffer), &decoded));
+  }
+  hfdraco_buffer_destroy(buffer);
+  return decoded;
+}
+
+static void TestColorCodecs(const hfdraco_point_cloud *sphere) {
+  /* The sphere's positions and colours (its normals would take most of a small rate). */
+  hfdraco_point_cloud *cloud = NULL;
+  CHECK_OK(hfdraco_point_cloud_create(hfdraco_point_cloud_positions(sphere), kPoints, &cloud));
+  CHECK_OK(hfdraco_point_cloud_set_colors(cloud, hfdraco_point_cloud_colors(sphere), 3));
+  if (cloud == NULL) return;
+  hfdraco_encode_options *options = NULL;
+  hfdraco_report *report = NULL;
+  hfdraco_report *errors = NULL;
+  size_t size = 0;
+  double unused = 0;
+
+  /* On the grid (the default, here set by the enum): the colours share the 12 bits. */
+  CHECK_OK(hfdraco_encode_options_create(&options));
+  CHECK_OK(hfdraco_encode_options_set_number(options, "bpp", 12));
+  CHECK_OK(hfdraco_encode_options_set_color_codec(options, HFDRACO_COLOR_HEIGHTFIELD));
+  CHECK_OK(hfdraco_encode_options_set_number(options, "color_weight", 2.5));
+  hfdraco_point_cloud *decoded = EncodeDecode(cloud, options, &report, &size);
+  if (decoded != NULL && report != NULL) {
+    const double colour_bits = ReportValue(report, "colour_bits");
+    CHECK(ReportValue(report, "colour_coded") == 1.0);
+    CHECK(colour_bits > 0 && colour_bits < 8.0 * size);
+    CHECK(ReportValue(report, "colour_layer_bits") <= colour_bits);
+    CHECK(ReportValue(report, "colour_coding_mse") >= 0);
+    CHECK(ReportValue(report, "colour_resampling_mse") >= 0);
+    CHECK(ReportValue(report, "target_met") == 1.0 && 8.0 * size / kPoints <= 12.0);
+    CHECK(ReportValue(report, "container_bits") + ReportValue(report, "stream_header_bits") +
+              ReportValue(report, "patch_header_bits") + ReportValue(report, "mask_bits") +
+              ReportValue(report, "layer_bits") + ReportValue(report, "wavelet_header_bits") +
+              ReportValue(report, "wavelet_bits") + colour_bits ==
+          8.0 * size);
+    CHECK(hfdraco_point_cloud_color_components(decoded) == 3);
+    CHECK(hfdraco_point_cloud_colors(decoded) != NULL);
+    CHECK(hfdraco_point_cloud_normals(decoded) == NULL);
+    CHECK_OK(hfdraco_compute_metrics(cloud, decoded, 2, 0, &errors));
+    if (errors != NULL) {
+      const double psnr_y = ReportValue(errors, "color_psnr_y");
+      /* The sphere's colours are smooth: ~40 dB (~14 without colour bits), not above the
+       * exact-colour bound. */
+      CHECK(psnr_y > 30 && psnr_y < ReportValue(errors, "color_bound_psnr_y") + 1);
+      CHECK(ReportValue(errors, "color_psnr_cb") > 30 && ReportValue(errors, "color_psnr_cr") > 30);
+      CHECK(ReportValue(errors, "color_mse_y_decoded_to_original") >= 0);
+      CHECK(ReportValue(errors, "color_mse_cr_original_to_decoded") >= 0);
+    }
+    hfdraco_report_destroy(errors);
+    errors = NULL;
+  }
+  hfdraco_point_cloud_destroy(decoded);
+  hfdraco_report_destroy(report);
+
+  /* The colour share pinned: about 3 of the 12 bits per point. */
+  CHECK_OK(hfdraco_encode_options_set_number(options, "color_bpp", 3));
+  decoded = EncodeDecode(cloud, options, &report, &size);
+  if (report != NULL) {
+    const double colour_bpp = ReportValue(report, "colour_bits") / kPoints;
+    CHECK(ReportValue(report, "colour_coded") == 1.0);
+    CHECK(colour_bpp > 1.5 && colour_bpp <= 3.03);
+  }
+  hfdraco_point_cloud_destroy(decoded);
+  hfdraco_report_destroy(report);
+
+  /* Carried by Draco's coder: not coded on the grid, still 3-component colours. The enum and
+   * the option text are the same option. */
+  CHECK_OK(hfdraco_encode_options_set_number(options, "color_bpp", 11)); /* ignored by draco */
+  CHECK_OK(hfdraco_encode_options_set_color_codec(options, HFDRACO_COLOR_DRACO));
+  decoded = EncodeDecode(cloud, options, &report, &size);
+  if (decoded != NULL && report != NULL) {
+    CHECK(ReportValue(report, "colour_coded") == 0.0);
+    CHECK(ReportValue(report, "colour_bits") == 0.0);
+    CHECK(hfdraco_point_cloud_color_components(decoded) == 3);
+    CHECK_OK(hfdraco_compute_metrics(cloud, decoded, 2, 0, &errors));
+    if (errors != NULL) CHECK(ReportValue(errors, "color_psnr_y") > 25);
+    hfdraco_report_destroy(errors);
+    errors = NULL;
+  }
+  hfdraco_point_cloud_destroy(decoded);
+  hfdraco_report_destroy(report);
+  {
+    hfdraco_encode_options *text = NULL;
+    hfdraco_buffer *a = NULL, *b = NULL;
+    CHECK_OK(hfdraco_encode_options_create(&text));
+    CHECK_OK(hfdraco_encode_options_set_number(text, "bpp", 12));
+    CHECK_OK(hfdraco_encode_options_set(text, "color_weight", "2.5"));
+    CHECK_OK(hfdraco_encode_options_set(text, "color_bpp", "11"));
+    CHECK_OK(hfdraco_encode_options_set(text, "color_codec", "draco"));
+    CHECK_OK(hfdraco_encode(cloud, options, &a, NULL));
+    CHECK_OK(hfdraco_encode(cloud, text, &b, NULL));
+    CHECK(a != NULL && b != NULL && hfdraco_buffer_size(a) == hfdraco_buffer_size(b) &&
+          memcmp(hfdraco_buffer_data(a), hfdraco_buffer_data(b), hfdraco_buffer_size(a)) == 0);
+    hfdraco_buffer_destroy(a);
+    hfdraco_buffer_destroy(b);
+    hfdraco_encode_options_destroy(text);
+  }
+  hfdraco_encode_options_destroy(options);
+
+  /* Bad values, refused by the setters with the tool's messages. */
+  CHECK_OK(hfdraco_encode_options_create(&options));
+  CHECK_FAILS(hfdraco_encode_options_set_number(options, "color_weight", -1),
+              HFDRACO_INVALID_PARAMETER, "option color_weight=-1: expects a weight in [0, 1000]");
+  CHECK_FAILS(hfdraco_encode_options_set_number(options, "color_weight", 1001),
+              HFDRACO_INVALID_PARAMETER, "expects a weight in [0, 1000]");
+  CHECK_FAILS(hfdraco_encode_options_set(options, "color_weight", "heavy"),
+              HFDRACO_INVALID_PARAMETER, "option color_weight=heavy: expects a weight");
+  CHECK_FAILS(hfdraco_encode_options_set_number(options, "color_bpp", 0),
+              HFDRACO_INVALID_PARAMETER, "option color_bpp=0: expects bits per point in (0, 1000]");
+  CHECK_FAILS(hfdraco_encode_options_set(options, "color_codec", "jpeg"),
+              HFDRACO_INVALID_PARAMETER, "option color_codec=jpeg: expects heightfield or draco");
+  CHECK_FAILS(hfdraco_encode_options_set_color_codec(options, (hfdraco_color_codec)7),
+              HFDRACO_INVALID_PARAMETER,
+              "color codec must be HFDRACO_COLOR_HEIGHTFIELD (0) or HFDRACO_COLOR_DRACO (1), "
+              "not 7");
+  CHECK_FAILS(hfdraco_encode_options_set_color_codec(NULL, HFDRACO_COLOR_DRACO),
+              HFDRACO_INVALID_PARAMETER, "NULL");
+  /* Combinations, refused when encoding: a colour share above the file's, a stock method. */
+  hfdraco_buffer *buffer = (hfdraco_buffer *)1;
+  CHECK_OK(hfdraco_encode_options_set_number(options, "bpp", 2));
+  CHECK_OK(hfdraco_encode_options_set_number(options, "color_bpp", 3));
+  CHECK_FAILS(hfdraco_encode(cloud, options, &buffer, NULL), HFDRACO_INVALID_PARAMETER,
+              "colour bits per point must be below the file's bits per point");
+  CHECK(buffer == NULL);
+  hfdraco_encode_options_destroy(options);
+  CHECK_OK(hfdraco_encode_options_create(&options));
+  CHECK_OK(hfdraco_encode_options_set_method(options, "kd_tree"));
+  CHECK_OK(hfdraco_encode_options_set_color_codec(options, HFDRACO_COLOR_DRACO));
+  CHECK_FAILS(hfdraco_encode(cloud, options, &buffer, NULL), HFDRACO_INVALID_PARAMETER,
+              "option color_codec only applies to method heightfield");
+  hfdraco_encode_options_destroy(options);
+
+  /* Colour metrics only where both sets have colours; the bound where the original has. */
+  hfdraco_point_cloud *bare = NULL;
+  CHECK_OK(hfdraco_point_cloud_create(hfdraco_point_cloud_positions(cloud), kPoints, &bare));
+  CHECK_OK(hfdraco_compute_metrics(bare, cloud, 1, 0, &errors));
+  if (errors != NULL) {
+    CHECK_FAILS(hfdraco_report_get(errors, "color_psnr_y", &unused), HFDRACO_INVALID_PARAMETER,
+                "no entry 'color_psnr_y'");
+    CHECK_FAILS(hfdraco_report_get(errors, "color_bound_psnr_y", &unused),
+                HFDRACO_INVALID_PARAMETER, "no entry");
+  }
+  hfdraco_report_destroy(errors);
+  CHECK_OK(hfdraco_compute_metrics(cloud, bare, 1, 0, &errors));
+  if (errors != NULL) {
+    CHECK_FAILS(hfdraco_report_get(errors, "color_psnr_y", &unused), HFDRACO_INVALID_PARAMETER,
+                "no entry");
+    CHECK(isinf(ReportValue(errors, "color_bound_psnr_y"))); /* the same positions */
+  }
+  hfdraco_report_destroy(errors);
+  CHECK_OK(hfdraco_compute_metrics(cloud, cloud, 1, 0, &errors));
+  if (errors != NULL) {
+    CHECK(isinf(ReportValue(errors, "color_psnr_y")) && ReportValue(errors, "color_psnr_y") > 0);
+    CHECK(ReportValue(errors, "color_mse_cb_decoded_to_original") == 0);
+  }
+  hfdraco_report_destroy(errors);
+  hfdraco_point_cloud_destroy(bare);
+  hfdraco_point_cloud_destroy(cloud);
+}
+
 static void TestDecodeErrors(void) {
   hfdraco_point_cloud *decoded = (hfdraco_point_cloud *)1;
   CHECK_FAILS(hfdraco_decode("", 0, &decoded), HFDRACO_INVALID_PARAMETER, "empty");
@@ -305,6 +477,7 @@ int main(void) {
   TestOptionErrors(cloud);
   TestHeightFieldRoundTrip(cloud);
   TestKdTreeKeepsColors(cloud);
+  TestColorCodecs(cloud);
   TestDecodeErrors();
   hfdraco_point_cloud_destroy(cloud);
 

@@ -20,6 +20,12 @@ HEIGHTFIELD_CASES = [
       "-split_angle", "40", "-scale", "0.8"]),
     ({"all_bitplanes": True, "precompensate": 0, "max_patches": 20},
      ["-method", "heightfield", "-all_bitplanes", "-precompensate", "0", "-max_patches", "20"]),
+    # Colours (ignored without colours): the weighted split, a pinned share, Draco's coder.
+    ({"bpp": 6, "color_weight": 3, "color_codec": "heightfield"},
+     ["-method", "heightfield", "-bpp", "6", "-color_weight", "3"]),
+    ({"bpp": 8, "color_bpp": 2.5}, ["-method", "heightfield", "-bpp", "8", "-color_bpp", "2.5"]),
+    ({"bpp": 12, "color_codec": "draco"},
+     ["-method", "heightfield", "-bpp", "12", "-color_codec", "draco"]),
 ]
 STOCK_CASES = [
     ({"method": "kd_tree"}, ["-method", "kd_tree"]),
@@ -179,3 +185,63 @@ def test_concurrent_calls_from_threads(surface):
     assert results == [expected, expected]
     # Each thread reads its own error message (thread-local in the C API).
     assert len(messages) == 40 and all("option bpp=-1: expects a rate" in m for m in messages)
+
+
+def test_colors_coded_on_the_grid(surface):
+    points, _, colors = surface
+    data, report = hfdraco.encode_report(points, colors=colors, bpp=6)
+    assert data == hfdraco.encode(points, colors=colors, bpp=6, color_codec="heightfield")
+    assert report["colour_coded"] == 1.0
+    assert 0 < report["colour_bits"] < 8 * len(data)
+    assert 0 <= report["colour_layer_bits"] <= report["colour_bits"]
+    assert report["colour_coding_mse"] >= 0 and report["colour_resampling_mse"] >= 0
+    assert report["target_met"] == 1.0 and report["bits_per_point"] <= 6
+    parts = sum(report[k] for k in ("container_bits", "stream_header_bits", "patch_header_bits",
+                                    "mask_bits", "layer_bits", "wavelet_header_bits",
+                                    "wavelet_bits", "colour_bits"))
+    assert parts == 8 * len(data)
+    decoded = hfdraco.decode(data)
+    assert decoded.colors is not None and decoded.colors.dtype == np.uint8
+    assert decoded.colors.shape == (report["output_points"], 3)
+    errors = hfdraco.metrics(points, decoded, original_colors=colors, threads=2)
+    # Smooth colours: well above what no colour bits give (~14 dB with color_weight=0), and no
+    # better than the exact-colour bound.
+    for channel in ("y", "cb", "cr"):
+        assert 20 < errors["color_psnr_" + channel] < errors["color_bound_psnr_" + channel] + 1
+    assert "color_psnr_y" not in hfdraco.metrics(points, decoded)
+
+    # More colour weight, more colour bits; a pinned share is about what was asked.
+    _, heavy = hfdraco.encode_report(points, colors=colors, bpp=6, color_weight=20)
+    assert heavy["colour_bits"] > report["colour_bits"]
+    _, pinned = hfdraco.encode_report(points, colors=colors, bpp=6, color_bpp=1.5)
+    assert 0.75 < pinned["colour_bits"] / (1.5 * len(points)) <= 1.01
+
+
+def test_colors_carried_by_draco(surface):
+    points, _, colors = surface
+    data, report = hfdraco.encode_report(points, colors=colors, bpp=12, color_codec="draco")
+    assert report["colour_coded"] == 0.0 and report["colour_bits"] == 0.0
+    decoded = hfdraco.decode(data)
+    assert decoded.colors is not None and decoded.colors.shape == (len(decoded), 3)
+    assert hfdraco.metrics(points, decoded, original_colors=colors)["color_psnr_y"] > 20
+
+
+@pytest.mark.parametrize("kwargs,error,message", [
+    ({"color_codec": "jpeg"}, ValueError,
+     "option color_codec=jpeg: expects heightfield or draco"),
+    ({"color_codec": 1}, TypeError, "color_codec must be a string"),
+    ({"color_weight": -1}, ValueError,
+     r"option color_weight=-1: expects a weight in \[0, 1000\]"),
+    ({"color_weight": 1001}, ValueError, r"expects a weight in \[0, 1000\]"),
+    ({"color_weight": "2"}, TypeError, "color_weight must be a number"),
+    ({"color_bpp": 0}, ValueError,
+     r"option color_bpp=0: expects bits per point in \(0, 1000\]"),
+    ({"bpp": 2, "color_bpp": 3}, ValueError, "below the file's bits per point"),
+    ({"method": "kd_tree", "color_codec": "draco"}, ValueError,
+     "option color_codec only applies to method heightfield"),
+    ({"method": "kd_tree", "color_weight": 2}, ValueError, "only applies to method heightfield"),
+])
+def test_bad_color_options(surface, kwargs, error, message):
+    points, _, colors = surface
+    with pytest.raises(error, match=message):
+        hfdraco.encode(points, colors=colors, **kwargs)

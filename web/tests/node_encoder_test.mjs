@@ -122,6 +122,7 @@ const FLAGS = {
   qualityMetric: '-quality_metric', trimBorders: '-trim_borders', levels: '-levels',
   splitAngle: '-split_angle', mergeAngle: '-merge_angle', precompensate: '-precompensate',
   quantizeNormal: '-qn', compressionLevel: '-cl',
+  colorCodec: '-color_codec', colorWeight: '-color_weight', colorBpp: '-color_bpp',
 };
 function nativeEncode(ply, options, asPointCloud) {
   const out = path.join(tmp, `native_${Math.random().toString(36).slice(2)}.drc`);
@@ -207,8 +208,29 @@ const attributed = readPly(fs.readFileSync(attributedFile));
 check(attributed.normals && attributed.colors, 'the written PLY has normals and colours');
 const colouredFile = path.join(tmp, 'surface_c.ply');
 writePly(colouredFile, { positions: surface.positions, colors });
-compareEncoders('surface with colours', colouredFile, { positions: surface.positions, colors: readPly(fs.readFileSync(colouredFile)).colors },
-  { compressionLevel: 5 });
+const coloured = { positions: surface.positions, colors: readPly(fs.readFileSync(colouredFile)).colors };
+{
+  const stream = compareEncoders('surface with colours', colouredFile, coloured, { compressionLevel: 5 });
+  const c = stream.report.color;
+  check(c.coded && c.bits > 0 && c.bits === stream.report.bits.color && c.layerBits <= c.bits &&
+        c.codingMse >= 0 && c.resamplingMse >= 0,
+    `surface with colours: report.color ${JSON.stringify(c)}`);
+  check(decoder.decode(stream).attributes.COLOR_0 instanceof Uint8Array, 'surface with colours: decoded COLOR_0');
+}
+{
+  const weighted = compareEncoders('surface with colours, colorWeight 4', colouredFile, coloured,
+    { bitsPerPoint: 4, colorWeight: 4, colorCodec: 'heightfield' });
+  const even = encoder.encode(coloured, { bitsPerPoint: 4 });
+  check(weighted.report.color.bits > even.report.color.bits,
+    `colorWeight 4 gives ${weighted.report.color.bits} colour bits, weight 1 ${even.report.color.bits}`);
+  const pinned = compareEncoders('surface with colours, colorBpp 1', colouredFile, coloured, { bitsPerPoint: 4, colorBpp: 1 });
+  const share = pinned.report.color.bits / count;
+  check(share > 0.75 && share <= 1.01, `colorBpp 1: ${share} colour bits per point`);
+  const stock = compareEncoders('surface with colours, colorCodec draco', colouredFile, coloured, { bitsPerPoint: 12, colorCodec: 'draco' });
+  check(!stock.report.color.coded && stock.report.color.bits === 0 && stock.report.bits.color === 0,
+    `colorCodec draco: report.color ${JSON.stringify(stock.report.color)}`);
+  check(decoder.decode(stock).attributes.COLOR_0 instanceof Uint8Array, 'colorCodec draco: decoded COLOR_0');
+}
 const withAttributes = compareEncoders('surface with normals and colours', attributedFile,
   { positions: attributed.positions, normals: attributed.normals, colors: attributed.colors }, { quantizeNormal: 10 }, false, true);
 {
@@ -244,6 +266,11 @@ expectError('fractional bytes', () => encoder.encode(p, { bytes: 10.5 }), /bytes
 expectError('unknown option', () => encoder.encode(p, { bpp: 2 }), /unknown option "bpp"/);
 expectError('bad metric', () => encoder.encode(p, { qualityMetric: 'foo' }), /qualityMetric expects "points" or "mls"/);
 expectError('string bpp', () => encoder.encode(p, { bitsPerPoint: '2' }), /bitsPerPoint expects/);
+expectError('bad colour codec', () => encoder.encode(p, { colorCodec: 'jpeg' }), /colorCodec expects "heightfield" or "draco", got "jpeg"/);
+expectError('negative colour weight', () => encoder.encode(p, { colorWeight: -1 }), /colorWeight expects a weight in \[0, 1000\], got -1/);
+expectError('zero colour bpp', () => encoder.encode(p, { colorBpp: 0 }), /colorBpp expects bits per point in \(0, 1000\]/);
+expectError('colour share above the rate', () => encoder.encode(coloured, { bitsPerPoint: 2, colorBpp: 3 }),
+  /colour bits per point must be below the file's bits per point/);
 expectError('no positions', () => encoder.encode({}, {}), /give the positions once/);
 expectError('float64 positions', () => encoder.encode({ positions: new Float64Array(9) }, {}), /Float32Array/);
 expectError('short normals', () => encoder.encode({ positions: surface.positions, normals: new Float32Array(3) }, {}),

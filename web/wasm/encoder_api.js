@@ -13,13 +13,21 @@
 //   options: one of bitsPerPoint (default 2), bytes, psnr, allBitplanes; splitAngle,
 //            mergeAngle, maxPatches, scale (number or 'auto'), qualityMetric ('points'|'mls'), trimBorders
 //            ('auto'|'on'|'off'), precompensate, zeroPadding, levels, quantizeNormal,
-//            quantizeTexcoord, quantizeGeneric, compressionLevel (the flags of hfdraco_encoder).
-//   returns: Uint8Array (the .drc stream) with a `report` property.
+//            quantizeTexcoord, quantizeGeneric, compressionLevel, colorCodec ('heightfield',
+//            the default: RGB colours coded on the patch grids, sharing the rate with the
+//            geometry | 'draco': Draco's attribute coder), colorWeight (0..1000, default 1:
+//            the rate split maximises geometry PSNR + colorWeight x colour PSNR), colorBpp
+//            (bits per input point in (0, 1000], below the file's: pins the colour share)
+//            (the flags of hfdraco_encoder).
+//   returns: Uint8Array (the .drc stream) with a `report` property; report.color: { coded
+//            (on the grid), bits (then in report.bits.color, not in bits.container),
+//            layerBits (the point layer's part), codingMse, resamplingMse (the encoder's
+//            estimates, (6 Y + Cb + Cr) / 8 weighted, 8-bit units) }.
 
 var HFE_OPTION_SLOTS = ['bitsPerPoint', 'bytes', 'psnr', 'allBitplanes', 'splitAngle',
   'mergeAngle', 'maxPatches', 'scale', 'qualityMetric', 'trimBorders', 'precompensate',
   'zeroPadding', 'levels', 'quantizeNormal', 'quantizeTexcoord', 'quantizeGeneric',
-  'compressionLevel'];
+  'compressionLevel', 'colorCodec', 'colorWeight', 'colorBpp'];
 var HFE_RATE_OPTIONS = ['bitsPerPoint', 'bytes', 'psnr', 'allBitplanes'];
 // Draco attribute types and data types.
 var HFE_TYPES = { POSITION: 0, NORMAL: 1, COLOR: 2, TEX_COORD: 3, GENERIC: 4 };
@@ -88,6 +96,11 @@ function hfeOptionValues(options) {
       case 'allBitplanes': case 'zeroPadding': v = hfeBool(key, v); break;
       case 'quantizeNormal': case 'quantizeTexcoord': case 'quantizeGeneric': v = hfeInt(key, v, 0, 30); break;
       case 'compressionLevel': v = hfeInt(key, v, 0, 10); break;
+      case 'colorCodec':
+        if (v !== 'heightfield' && v !== 'draco') throw new RangeError('hfdraco encode: option colorCodec expects "heightfield" or "draco", got ' + JSON.stringify(v));
+        v = v === 'draco' ? 1 : 0; break;
+      case 'colorWeight': v = hfeNumber(key, v, function (x) { return x >= 0 && x <= 1000; }, 'a weight in [0, 1000]'); break;
+      case 'colorBpp': v = hfeNumber(key, v, function (x) { return x > 0 && x <= 1000; }, 'bits per point in (0, 1000]'); break;
     }
     values[slot] = v;
   });
@@ -181,7 +194,7 @@ Module['encode'] = function (points, options) {
     out.report = {
       inputPoints: f(0), outputPoints: f(1), patches: f(2), fileBytes: f(3),
       bits: { container: f(4), streamHeader: f(5), patchHeaders: f(6), masks: f(7),
-              pointLayer: f(20), waveletHeaders: f(8), wavelet: f(9) },
+              pointLayer: f(20), waveletHeaders: f(8), wavelet: f(9), color: f(26) },
       pointLayer: { points: f(21), uncoveredInputPoints: f(22), leftOut: f(23),
                     droppedPatches: f(24) },
       bitsPerPoint: f(0) > 0 ? 8 * size / f(0) : 0,
@@ -189,6 +202,8 @@ Module['encode'] = function (points, options) {
       measuredErmsUnits: f(12), measuredPointsUnits: f(13), pointsAgainstMesh: f(14) !== 0,
       psnrMetricUnits: f(15), estimatedHeightRmsUnits: f(16), bboxDiagonal: f(17),
       samplingScale: f(18), rateSaturated: f(19) !== 0,
+      color: { coded: f(25) !== 0, bits: f(26), layerBits: f(27), codingMse: f(28),
+               resamplingMse: f(29) },
       geometryReport: hfeCString(_hfe_geometry_report(job)),
     };
     return out;

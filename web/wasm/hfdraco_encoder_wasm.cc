@@ -36,7 +36,8 @@ struct EncodeJob {
 enum Option {
   kBitsPerPoint, kBytes, kPsnr, kAllBitplanes, kSplitAngle, kMergeAngle, kMaxPatches,
   kSamplingScale, kQualityMetric, kTrimBorders, kPrecompensate, kZeroPadding, kLevels,
-  kNormalBits, kTexCoordBits, kGenericBits, kCompressionLevel, kNumOptions
+  kNormalBits, kTexCoordBits, kGenericBits, kCompressionLevel, kColorCodec, kColorWeight,
+  kColorBitsPerPoint, kNumOptions
 };
 
 bool Given(const double *o, int i) { return o[i] == o[i]; }
@@ -136,6 +137,7 @@ EMSCRIPTEN_KEEPALIVE int hfe_set_faces(EncodeJob *job, const uint32_t *indices,
 // hfe_error).
 EMSCRIPTEN_KEEPALIVE int hfe_encode(EncodeJob *job, const double *o) {
   using Metric = hfdraco::HeightFieldEncoderOptions::QualityMetric;
+  using ColourCodec = hfdraco::HeightFieldEncoderOptions::ColourCodec;
   hfdraco::HeightFieldEncoderOptions options;
   options.threads = 1;
   if (Given(o, kBitsPerPoint)) options.bits_per_point = o[kBitsPerPoint];
@@ -155,6 +157,10 @@ EMSCRIPTEN_KEEPALIVE int hfe_encode(EncodeJob *job, const double *o) {
   if (Given(o, kTexCoordBits)) options.tex_coord_quantization_bits = static_cast<int>(o[kTexCoordBits]);
   if (Given(o, kGenericBits)) options.generic_quantization_bits = static_cast<int>(o[kGenericBits]);
   if (Given(o, kCompressionLevel)) options.compression_level = static_cast<int>(o[kCompressionLevel]);
+  // kColorCodec: 0 = on the patch grids, 1 = Draco's attribute coder.
+  if (Given(o, kColorCodec)) options.colour_codec = o[kColorCodec] != 0 ? ColourCodec::kDraco : ColourCodec::kHeightField;
+  if (Given(o, kColorWeight)) options.colour_weight = o[kColorWeight];
+  if (Given(o, kColorBitsPerPoint)) options.colour_bits_per_point = o[kColorBitsPerPoint];
   if (options.quality_metric == Metric::kPoints && job->reference &&
       job->reference->num_faces() > 0) {
     options.reference_mesh = job->reference.get();
@@ -191,7 +197,9 @@ EMSCRIPTEN_KEEPALIVE uint32_t hfe_stream_size(const EncodeJob *job) {
 // bits, 9 wavelet bits, 10 target bpp, 11 target met, 12 measured E_rms units, 13 measured
 // points units, 14 points against mesh, 15 psnr metric units, 16 estimated height rms units,
 // 17 bbox diagonal, 18 sampling scale used, 19 rate saturated, 20 point layer bits, 21 point
-// layer points, 22 uncovered input points, 23 of those left out, 24 patches left to the layer.
+// layer points, 22 uncovered input points, 23 of those left out, 24 patches left to the layer,
+// 25 colours coded on the grid, 26 colour bits (not in the container bits then), 27 of those
+// the point layer's, 28 colour coding mse, 29 colour resampling mse.
 EMSCRIPTEN_KEEPALIVE double hfe_report(const EncodeJob *job, int field) {
   const hfdraco::HeightFieldEncodeReport &r = job->report;
   switch (field) {
@@ -220,6 +228,11 @@ EMSCRIPTEN_KEEPALIVE double hfe_report(const EncodeJob *job, int field) {
     case 22: return static_cast<double>(r.uncovered_points);
     case 23: return static_cast<double>(r.left_out_points);
     case 24: return static_cast<double>(r.dropped_patches);
+    case 25: return r.colour_coded ? 1 : 0;
+    case 26: return static_cast<double>(r.colour_bits);
+    case 27: return static_cast<double>(r.colour_layer_bits);
+    case 28: return r.colour_coding_mse;
+    case 29: return r.colour_resampling_mse;
   }
   return 0;
 }
