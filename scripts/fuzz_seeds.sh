@@ -18,6 +18,8 @@ quiet() { "$@" >/dev/null 2>&1 || { echo "fuzz_seeds: failed: $*" >&2; "$@"; exi
 for n in 300 1000 3000; do quiet "$bin/hfdraco_make_surface" -n "$n" -o "$work/s$n.ply"; done
 # With points off the surface, for the point layer.
 quiet "$bin/hfdraco_make_surface" -n 1000 -outliers 60 -o "$work/o1000.ply"
+# With colours, for the colour section (coded on the grid).
+quiet "$bin/hfdraco_make_surface" -n 1000 -outliers 30 -colors -o "$work/c1000.ply"
 # A cube with normals and texture coordinates, for Draco's mesh methods.
 cat > "$work/cube.obj" <<'EOF'
 v 0 0 0
@@ -62,6 +64,8 @@ quiet "$enc" -i "$work/s1000.ply" -o "$work/hf1000_l0.drc" "${hf[@]}" -bpp 3 -le
 quiet "$enc" -i "$work/s1000.ply" -o "$work/hf1000_small.drc" "${hf[@]}" -bpp 2 -max_patches 8
 quiet "$enc" -i "$work/s3000.ply" -o "$work/hf3000_bpp05.drc" "${hf[@]}" -bpp 0.5
 quiet "$enc" -i "$work/o1000.ply" -o "$work/hf1000_layer.drc" "${hf[@]}" -bpp 8
+quiet "$enc" -i "$work/c1000.ply" -o "$work/hf1000_colour.drc" "${hf[@]}" -bpp 6
+quiet "$enc" -i "$work/c1000.ply" -o "$work/hf1000_colour_stock.drc" "${hf[@]}" -bpp 12 -color_codec draco
 quiet "$enc" -i "$work/s1000.ply" -o "$work/kd1000.drc" -method kd_tree
 quiet "$enc" -i "$work/s1000.ply" -o "$work/seq1000.drc" -method sequential -cl 0
 quiet "$enc" -i "$work/s300.ply" -o "$work/seq300_raw.drc" -method sequential -qp 0

@@ -239,3 +239,56 @@ TEST(GridColours, BadColourOptionsAreRefused) {
 }
 
 }  // namespace
+
+namespace {
+
+// Normals derived from the decoded height fields (issue 17 item 5): no bits, close to the
+// surface's, the same for any thread count, and still there in a cut file.
+TEST(DerivedNormalsInFiles, ZeroBitsCloseToTheSurfaceAndThreadIndependent) {
+  const hftest::SampledSurface sphere = hftest::SampleSphere(1.0, 0.03);
+  std::unique_ptr<draco::PointCloud> pc = hftest::MakeDracoPointCloud(sphere.points, sphere.normals);
+  hfdraco::HeightFieldEncoderOptions o;
+  o.bits_per_point = 4.0;
+  o.normals = hfdraco::HeightFieldEncoderOptions::NormalsMode::kDerived;
+  hfdraco::HeightFieldEncodeReport report;
+  const std::string derived = Encode(*pc, o, &report);
+  EXPECT_TRUE(report.normals_derived);
+  EXPECT_LE(8.0 * derived.size(), 4.0 * pc->num_points());
+  // Coded normals cost bits the derived ones leave to the geometry.
+  o.normals = hfdraco::HeightFieldEncoderOptions::NormalsMode::kCoded;
+  hfdraco::HeightFieldEncodeReport coded_report;
+  Encode(*pc, o, &coded_report);
+  EXPECT_GT(report.wavelet_bits, coded_report.wavelet_bits);
+  for (int threads : {1, 2}) {
+    auto decoded = hfdraco::DecodeBuffer(derived.data(), derived.size(), threads);
+    ASSERT_TRUE(decoded.ok()) << decoded.status().error_msg_string();
+    const draco::PointCloud &out = *decoded.value();
+    const draco::PointAttribute *normals = out.GetNamedAttribute(draco::GeometryAttribute::NORMAL);
+    ASSERT_NE(normals, nullptr);
+    EXPECT_EQ(normals->data_type(), draco::DT_FLOAT32);
+    const hf::PointList positions = hfdraco::ExtractPositions(out).value();
+    size_t close = 0;
+    for (uint32_t i = 0; i < out.num_points(); ++i) {
+      float n[3];
+      normals->GetValue(normals->mapped_index(draco::PointIndex(i)), n);
+      const hf::Vec3 v(n[0], n[1], n[2]);
+      EXPECT_NEAR(v.norm(), 1.0, 1e-5);
+      close += v.dot(positions[i].normalized()) > std::cos(10.0 * M_PI / 180.0);
+    }
+    EXPECT_GE(close, 0.98 * out.num_points()) << threads;
+  }
+  // The two thread counts decode the same normals: the decoder's, as the encoder saw them.
+  auto one = hfdraco::DecodeBuffer(derived.data(), derived.size(), 1);
+  auto two = hfdraco::DecodeBuffer(derived.data(), derived.size(), 2);
+  ASSERT_TRUE(one.ok() && two.ok());
+  const hf::PointList n1 = hfdraco::ExtractVec3Attribute(*one.value(), draco::GeometryAttribute::NORMAL);
+  const hf::PointList n2 = hfdraco::ExtractVec3Attribute(*two.value(), draco::GeometryAttribute::NORMAL);
+  EXPECT_EQ(n1, n2);
+  // Cut into the position stream: coarser heights, normals derived from them.
+  const std::string cut = derived.substr(0, derived.size() * 9 / 10);
+  auto coarse = hfdraco::DecodeBuffer(cut.data(), cut.size());
+  ASSERT_TRUE(coarse.ok()) << coarse.status().error_msg_string();
+  EXPECT_NE(coarse.value()->GetNamedAttribute(draco::GeometryAttribute::NORMAL), nullptr);
+}
+
+}  // namespace

@@ -1,7 +1,9 @@
 #include "bumpy_sphere.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "draco/point_cloud/point_cloud_builder.h"
 
@@ -38,6 +40,46 @@ std::unique_ptr<draco::PointCloud> MakeBumpySphere(long count, long outliers) {
     builder.SetAttributeValueForPoint(pos, draco::PointIndex(static_cast<uint32_t>(count + k)), p);
   }
   return builder.Finalize(false);
+}
+
+bool PaintColours(draco::PointCloud *pc) {
+  const draco::PointAttribute *pos = pc->GetNamedAttribute(draco::GeometryAttribute::POSITION);
+  if (pos == nullptr || pc->num_points() == 0) return false;
+  while (pc->NumNamedAttributes(draco::GeometryAttribute::COLOR) > 0)
+    pc->DeleteAttribute(pc->GetNamedAttributeId(draco::GeometryAttribute::COLOR));
+  pos = pc->GetNamedAttribute(draco::GeometryAttribute::POSITION);
+  std::vector<std::array<float, 3>> xyz(pc->num_points());
+  std::array<float, 3> lo = {INFINITY, INFINITY, INFINITY}, hi = {-INFINITY, -INFINITY, -INFINITY};
+  for (draco::PointIndex i(0); i < pc->num_points(); ++i) {
+    pos->ConvertValue<float, 3>(pos->mapped_index(i), xyz[i.value()].data());
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], xyz[i.value()][a]);
+      hi[a] = std::max(hi[a], xyz[i.value()][a]);
+    }
+  }
+  draco::GeometryAttribute colour;
+  colour.Init(draco::GeometryAttribute::COLOR, nullptr, 3, draco::DT_UINT8, true, 3, 0);
+  const int id = pc->AddAttribute(colour, true, pc->num_points());
+  if (id < 0) return false;
+  for (uint32_t i = 0; i < pc->num_points(); ++i) {
+    double t[3];
+    for (int a = 0; a < 3; ++a)
+      t[a] = hi[a] > lo[a] ? (xyz[i][a] - lo[a]) / static_cast<double>(hi[a] - lo[a]) : 0.5;
+    uint8_t rgb[3];
+    if (t[0] < 0.5) {
+      for (int a = 0; a < 3; ++a)
+        rgb[a] = static_cast<uint8_t>(std::lround(30.0 + 195.0 * (a == 0 ? 2.0 * t[0] : t[a])));
+    } else {
+      int cells = 0;
+      for (int a = 0; a < 3; ++a) cells += static_cast<int>(std::floor(std::min(t[a], 0.999) * 8));
+      const bool dark = cells % 2 != 0;
+      rgb[0] = dark ? 40 : 230;
+      rgb[1] = dark ? 50 : 200;
+      rgb[2] = dark ? 120 : 60;
+    }
+    pc->attribute(id)->SetAttributeValue(draco::AttributeValueIndex(i), rgb);
+  }
+  return true;
 }
 
 }  // namespace hftools

@@ -13,6 +13,12 @@ namespace hftools {
 // (a fixed quasi-random sequence). Float32 positions only; the same points for the same counts.
 std::unique_ptr<draco::PointCloud> MakeBumpySphere(long count, long outliers = 0);
 
+// Replaces the colours of `pc` by generated 8-bit RGB ones (a COLOR attribute, uint8 x 3), from
+// each point's place in the bounding box: a smooth gradient over the half x < centre, a
+// checkerboard of 8 x 8 x 8 cells over the other half (colour tests of smooth and sharp
+// content on any model). False if `pc` has no positions.
+bool PaintColours(draco::PointCloud *pc);
+
 }  // namespace hftools
 
 #endif  // TOOLS_BUMPY_SPHERE_H_

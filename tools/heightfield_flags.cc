@@ -197,6 +197,17 @@ const std::vector<HeightFieldFlag> &HeightFieldFlags() {
          t.options->colour_bits_per_point = b;
          return std::string();
        }},
+      {"-normals", "<m>",
+       "coded (default) | derived: the input's normals carried by Draco's\n"
+       "                        coder (-qn), or normals the decoder derives from the decoded\n"
+       "                        height fields at zero bits (with or without input normals).",
+       [](const std::string &v, HeightFieldFlagTarget t) {
+         using Mode = hfdraco::HeightFieldEncoderOptions::NormalsMode;
+         if (v == "coded") t.options->normals = Mode::kCoded;
+         else if (v == "derived") t.options->normals = Mode::kDerived;
+         else return std::string("expects coded or derived");
+         return std::string();
+       }},
       {"-threads", "<n>", "worker threads, default=all cores (same output for any count).",
        IntFlag(1, 1024, [](int n, hfdraco::HeightFieldEncoderOptions *o) { o->threads = n; })},
   };

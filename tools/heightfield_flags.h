@@ -31,7 +31,8 @@ struct HeightFieldFlag {
 };
 
 // -bpp -bytes -psnr -all_bitplanes -split_angle -merge_angle -max_patches -scale
-// -precompensate -zero_padding -levels -color_codec -color_weight -color_bpp -threads
+// -precompensate -zero_padding -levels -color_codec -color_weight -color_bpp -normals
+// -threads
 const std::vector<HeightFieldFlag> &HeightFieldFlags();
 
 }  // namespace hftools

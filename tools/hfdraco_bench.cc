@@ -15,6 +15,7 @@
 
 #include "bench_report.h"
 #include "bench_scaling.h"
+#include "bumpy_sphere.h"
 #include "draco/core/decoder_buffer.h"
 #include "draco/core/encoder_buffer.h"
 #include "draco_ext/decode.h"
@@ -49,10 +50,30 @@ struct Options {
   std::vector<double> bpps = {1.0, 1.5, 2.0, 3.0, 4.0};
   bool measure_memory = true;
   bool quiet = false;
+  // Colours: generated ones painted on the input (-paint_colors), GENERIC attributes dropped
+  // (-skip_generic: a LAS file's intensity, returns...), and the height field's colour codecs.
+  bool paint_colours = false;
+  bool skip_generic = false;
+  std::vector<hfdraco::HeightFieldEncoderOptions::ColourCodec> colour_codecs = {
+      hfdraco::HeightFieldEncoderOptions::ColourCodec::kHeightField};
+  std::vector<hfdraco::HeightFieldEncoderOptions::NormalsMode> normals_modes = {
+      hfdraco::HeightFieldEncoderOptions::NormalsMode::kCoded};
   bool bpp_given = false;
   std::vector<double> scaling;  // -scaling: surface sizes in millions of points
   double scaling_scale = 0.0;   // -scale: fixed grid density for -scaling
 };
+
+// The items of a comma-separated list ("a,b,c"; an empty string gives one empty item).
+std::vector<std::string> SplitList(const std::string &list) {
+  std::vector<std::string> items;
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    items.push_back(list.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return items;
+}
 
 void Usage() {
   std::printf(
@@ -74,6 +95,13 @@ void Usage() {
       "  -svg FILE      also write a rate-distortion plot (bpp against PSNR)\n"
       "  -threads N     threads for the metrics (default: all cores)\n"
       "  -no_memory     do not measure peak memory (it re-runs each codec in a child process)\n"
+      "  -paint_colors  replace the input's colours by generated ones (a gradient on one half,\n"
+      "                 a checkerboard on the other: hfdraco_make_surface -colors)\n"
+      "  -skip_generic  drop the input's GENERIC attributes (a LAS file's intensity, returns...)\n"
+      "  -normals LIST  coded,derived: the height field's normals (input's by Draco, or\n"
+      "                 derived from the decoded heights at zero bits), a row each; D2 uses them\n"
+      "  -color_codecs LIST  heightfield,draco: the height field's colour coders, a row each\n"
+      "                 (default heightfield; docs/colour.md)\n"
       "  -quiet         no progress on stderr (else a line per configuration as it finishes,\n"
       "                 for the memory pass and the timed pass, and the progress of encodes\n"
       "                 that take over 1 s: one updating line on a terminal, a line per\n"
@@ -145,11 +173,7 @@ int ParseArgs(int argc, char **argv, Options *o) {
     } else if (a == "-codecs") {
       if (!need_value()) return 1;
       o->kd_tree = o->sequential = o->heightfield = false;
-      std::string list = argv[++i];
-      size_t start = 0;
-      while (start <= list.size()) {
-        const size_t comma = std::min(list.find(',', start), list.size());
-        const std::string name = list.substr(start, comma - start);
+      for (const std::string &name : SplitList(argv[++i])) {
         if (name == "kd_tree") {
           o->kd_tree = true;
         } else if (name == "sequential") {
@@ -160,17 +184,12 @@ int ParseArgs(int argc, char **argv, Options *o) {
           std::fprintf(stderr, "Error: unknown codec '%s' in -codecs.\n", name.c_str());
           return 1;
         }
-        start = comma + 1;
       }
     } else if (a == "-bpp") {
       if (!need_value()) return 1;
       o->bpp_given = true;
       o->bpps.clear();
-      std::string list = argv[++i];
-      size_t start = 0;
-      while (start <= list.size()) {
-        const size_t comma = std::min(list.find(',', start), list.size());
-        const std::string item = list.substr(start, comma - start);
+      for (const std::string &item : SplitList(argv[++i])) {
         char *end = nullptr;
         const double v = std::strtod(item.c_str(), &end);
         if (item.empty() || *end != '\0' || !(v > 0 && v < 1000)) {
@@ -178,7 +197,6 @@ int ParseArgs(int argc, char **argv, Options *o) {
           return 1;
         }
         o->bpps.push_back(v);
-        start = comma + 1;
       }
     } else if (a == "-csv") {
       if (!need_value()) return 1;
@@ -188,6 +206,36 @@ int ParseArgs(int argc, char **argv, Options *o) {
       o->svg_path = argv[++i];
     } else if (a == "-no_memory") {
       o->measure_memory = false;
+    } else if (a == "-paint_colors") {
+      o->paint_colours = true;
+    } else if (a == "-skip_generic") {
+      o->skip_generic = true;
+    } else if (a == "-normals") {
+      if (!need_value()) return 1;
+      o->normals_modes.clear();
+      for (const std::string &name : SplitList(argv[++i])) {
+        if (name == "coded") {
+          o->normals_modes.push_back(hfdraco::HeightFieldEncoderOptions::NormalsMode::kCoded);
+        } else if (name == "derived") {
+          o->normals_modes.push_back(hfdraco::HeightFieldEncoderOptions::NormalsMode::kDerived);
+        } else {
+          std::fprintf(stderr, "Error: unknown normals mode '%s' in -normals.\n", name.c_str());
+          return 1;
+        }
+      }
+    } else if (a == "-color_codecs") {
+      if (!need_value()) return 1;
+      o->colour_codecs.clear();
+      for (const std::string &name : SplitList(argv[++i])) {
+        if (name == "heightfield") {
+          o->colour_codecs.push_back(hfdraco::HeightFieldEncoderOptions::ColourCodec::kHeightField);
+        } else if (name == "draco") {
+          o->colour_codecs.push_back(hfdraco::HeightFieldEncoderOptions::ColourCodec::kDraco);
+        } else {
+          std::fprintf(stderr, "Error: unknown colour codec '%s' in -color_codecs.\n", name.c_str());
+          return 1;
+        }
+      }
     } else if (a == "-quiet") {
       o->quiet = true;
     } else if (a == "-scale") {
@@ -272,7 +320,7 @@ double MeasurePeakMib(const CodecConfig &config, const draco::PointCloud &pc) {
 // to `*progress` when it is set (main sets it per pass).
 using EncodeProgressFn = std::function<void(const hfdraco::EncodeProgress &)>;
 std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *reference,
-                                      const EncodeProgressFn *progress) {
+                                      const EncodeProgressFn *progress, bool with_colour) {
   std::vector<CodecConfig> configs;
   auto stock = [&](hfdraco::StockMethod method, int qp) {
     hfdraco::StockEncodeOptions so;
@@ -302,16 +350,28 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *refer
     }
   }
   if (o.heightfield) {
-    for (double bpp : o.bpps) {
+    for (double bpp : o.bpps) for (auto colour_codec : o.colour_codecs) for (auto normals : o.normals_modes) {
       hfdraco::HeightFieldEncoderOptions ho;
       ho.bits_per_point = bpp;
+      ho.colour_codec = colour_codec;
+      ho.normals = normals;
       ho.threads = o.threads;
       ho.reference_mesh = reference;
       ho.progress = [progress](const hfdraco::EncodeProgress &p) {
         if (*progress) (*progress)(p);
       };
       char params[64];
-      std::snprintf(params, sizeof(params), "bpp=%g", bpp);
+      std::snprintf(params, sizeof(params), "bpp=%g%s%s", bpp,
+                    with_colour && o.colour_codecs.size() > 1
+                        ? (colour_codec == hfdraco::HeightFieldEncoderOptions::ColourCodec::kDraco
+                               ? " col=draco"
+                               : " col=grid")
+                        : "",
+                    o.normals_modes.size() > 1
+                        ? (normals == hfdraco::HeightFieldEncoderOptions::NormalsMode::kDerived
+                               ? " n=derived"
+                               : " n=coded")
+                        : "");
       configs.push_back(
           {"heightfield", params,
            [ho](const draco::PointCloud &pc, draco::EncoderBuffer *out,
@@ -329,6 +389,7 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *refer
                extra->emplace_back("layer_points", std::to_string(report.layer_points));
                extra->emplace_back("wavelet_bits", std::to_string(report.wavelet_header_bits +
                                                                   report.wavelet_bits));
+               extra->emplace_back("colour_bits", std::to_string(report.colour_bits));
              }
              return status;
            }});
@@ -370,6 +431,11 @@ int main(int argc, char **argv) {
     std::fprintf(stderr, "hfdraco_bench: %s: %s\n", options.input.c_str(), note.c_str());
   }
   std::unique_ptr<draco::PointCloud> pc = std::move(maybe_pc).value();
+  if (options.skip_generic) {
+    while (pc->NumNamedAttributes(draco::GeometryAttribute::GENERIC) > 0)
+      pc->DeleteAttribute(pc->GetNamedAttributeId(draco::GeometryAttribute::GENERIC));
+  }
+  if (options.paint_colours) hftools::PaintColours(pc.get());
   const draco::Status valid = hfdraco::ValidateInputGeometry(*pc);
   if (!valid.ok()) {
     std::fprintf(stderr, "Error: %s: %s\n", options.input.c_str(), valid.error_msg());
@@ -401,7 +467,9 @@ int main(int argc, char **argv) {
   // progress of long encodes (the memory pass shows it from the child processes).
   hftools::ProgressLine progress("hfdraco_bench");
   EncodeProgressFn encode_progress;
-  const std::vector<CodecConfig> configs = BuildConfigs(options, reference, &encode_progress);
+  const std::vector<CodecConfig> configs =
+      BuildConfigs(options, reference, &encode_progress,
+                   pc->GetNamedAttribute(draco::GeometryAttribute::COLOR) != nullptr);
   auto row_label = [&](const char *pass, size_t c) {
     return "hfdraco_bench: " + std::string(pass) + "[" + std::to_string(c + 1) + "/" +
            std::to_string(configs.size()) + "] " + configs[c].codec + " " + configs[c].params;

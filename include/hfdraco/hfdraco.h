@@ -105,6 +105,13 @@ struct HeightFieldEncoderOptions {
   double colour_weight = 1.0;
   double colour_bits_per_point = 0.0;
 
+  // Normals of the decoded points. kCoded: the input's normals (if any), carried from the
+  // nearest input point by Draco's coder (-qn). kDerived: normals the decoder derives from the
+  // decoded height fields (zero bits; the layer's points from their nearest patch points),
+  // whether or not the input has any; the input's are not coded.
+  enum class NormalsMode { kCoded, kDerived };
+  NormalsMode normals = NormalsMode::kCoded;
+
   // Other attributes (normals, colours, ...) are carried to the decoded points from the
   // nearest input point and coded with Draco's sequential coders, quantized like
   // draco_encoder does (-qn, -qt, -qg; <= 0 means no quantization).
@@ -177,6 +184,7 @@ struct HeightFieldEncodeReport {
   // container_bits otherwise), the point layer's part of them, and the encoder's estimate of
   // the colour error per point, (6 Y + Cb + Cr) / 8 weighted, of the coding (against the
   // resampled colours) and of the resampling (the uncoded colours against the input's).
+  bool normals_derived = false;  // NormalsMode::kDerived: the file carries derived normals
   bool colour_coded = false;
   size_t colour_bits = 0;
   size_t colour_layer_bits = 0;

@@ -35,6 +35,19 @@ class HeightFieldColourAttributesDecoder : public draco::AttributesDecoder {
   HeightFieldPointCloudDecoder *owner_;
 };
 
+// The NORMAL attribute (DT_FLOAT32, 3 components) derived from the decoded height fields
+// (hf::DeriveNormals); it reads no bytes. It must follow the position decoder.
+class DerivedNormalsAttributesDecoder : public draco::AttributesDecoder {
+ public:
+  explicit DerivedNormalsAttributesDecoder(HeightFieldPointCloudDecoder *owner) : owner_(owner) {}
+
+ protected:
+  bool DecodePortableAttributes(draco::DecoderBuffer *in_buffer) override;
+
+ private:
+  HeightFieldPointCloudDecoder *owner_;
+};
+
 }  // namespace hfdraco
 
 #endif  // DRACO_EXT_HEIGHTFIELD_ATTRIBUTES_DECODER_H_

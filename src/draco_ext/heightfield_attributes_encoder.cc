@@ -31,4 +31,6 @@ bool HeightFieldColourAttributesEncoder::EncodePortableAttributes(draco::Encoder
   return out_buffer->Encode(colour_section_->data(), colour_section_->size());
 }
 
+uint8_t DerivedNormalsAttributesEncoder::GetUniqueId() const { return kDerivedNormalsDecoderType; }
+
 }  // namespace hfdraco

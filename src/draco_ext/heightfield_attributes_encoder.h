@@ -41,6 +41,18 @@ class HeightFieldColourAttributesEncoder : public draco::AttributesEncoder {
   const std::vector<uint8_t> *colour_section_;
 };
 
+// The NORMAL attribute as normals the decoder derives from the height fields: a descriptor,
+// no data. Mirrors DerivedNormalsAttributesDecoder.
+class DerivedNormalsAttributesEncoder : public draco::AttributesEncoder {
+ public:
+  explicit DerivedNormalsAttributesEncoder(int normal_attribute_id)
+      : draco::AttributesEncoder(normal_attribute_id) {}
+  uint8_t GetUniqueId() const override;
+
+ protected:
+  bool EncodePortableAttributes(draco::EncoderBuffer *) override { return true; }
+};
+
 }  // namespace hfdraco
 
 #endif  // DRACO_EXT_HEIGHTFIELD_ATTRIBUTES_ENCODER_H_

@@ -20,6 +20,7 @@
 #include "hfcore/decoder.h"
 #include "hfcore/coding/rate_allocation.h"
 #include "hfcore/geometry/colour_resampling.h"
+#include "hfcore/geometry/derived_normals.h"
 #include "hfcore/encoder.h"
 #include "hfcore/geometry/mls.h"
 #include "hfcore/geometry/neighbours.h"
@@ -106,7 +107,8 @@ hf::CodecOptions ToCodecOptions(const HeightFieldEncoderOptions &o) {
 draco::Status BuildOutputCloud(const draco::PointCloud &input, const hf::PointList &input_points,
                                const std::vector<uint32_t> &input_index,
                                const hf::PointList &resampled, int threads,
-                               draco::PointCloud *out, int skip_attribute = -1) {
+                               draco::PointCloud *out, const std::vector<int> &skip = {}) {
+  auto skipped = [&](int a) { return std::find(skip.begin(), skip.end(), a) != skip.end(); };
   const size_t n = resampled.size();
   out->set_num_points(static_cast<draco::PointIndex::ValueType>(n));
   draco::GeometryAttribute position;
@@ -123,7 +125,7 @@ draco::Status BuildOutputCloud(const draco::PointCloud &input, const hf::PointLi
   bool has_others = false;
   for (int a = 0; a < input.num_attributes(); ++a)
     has_others |= input.attribute(a)->attribute_type() != draco::GeometryAttribute::POSITION &&
-                  a != skip_attribute;
+                  !skipped(a);
   if (!has_others) return draco::OkStatus();
 
   hf::KdTree3 tree(input_points);
@@ -131,8 +133,7 @@ draco::Status BuildOutputCloud(const draco::PointCloud &input, const hf::PointLi
   hf::ParallelFor(n, threads, [&](size_t i) { nearest[i] = tree.Nearest(resampled[i]).index; });
   for (int a = 0; a < input.num_attributes(); ++a) {
     const draco::PointAttribute *src = input.attribute(a);
-    if (src->attribute_type() == draco::GeometryAttribute::POSITION || a == skip_attribute)
-      continue;
+    if (src->attribute_type() == draco::GeometryAttribute::POSITION || skipped(a)) continue;
     draco::GeometryAttribute ga;
     ga.Init(src->attribute_type(), nullptr, src->num_components(), src->data_type(),
             src->normalized(), src->byte_stride(), 0);
@@ -172,10 +173,10 @@ draco::Status EncodeContainer(const draco::PointCloud &pc, const draco::EncoderO
                               const std::vector<uint8_t> &position_section,
                               draco::EncoderBuffer *out,
                               const std::vector<uint8_t> *colour_section = nullptr,
-                              int colour_attribute = -1) {
+                              int colour_attribute = -1, int derived_normal_attribute = -1) {
   out->Clear();
   HeightFieldPointCloudEncoder encoder(&geometry_section, &position_section, colour_section,
-                                       colour_attribute);
+                                       colour_attribute, derived_normal_attribute);
   encoder.SetPointCloud(pc);
   return encoder.Encode(options, out);
 }
@@ -774,8 +775,17 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   }
   hf::PointLayerChoice layer = no_layer;
   const bool grid_colours = in.colour_attribute >= 0;
+  const bool derived_normals =
+      options.normals == HeightFieldEncoderOptions::NormalsMode::kDerived;
+  // Input attributes the decoded cloud does not carry from the nearest input point: colours
+  // coded on the grid, normals the decoder derives.
+  std::vector<int> not_carried;
+  if (grid_colours) not_carried.push_back(in.colour_attribute);
+  for (int a = 0; derived_normals && a < input.num_attributes(); ++a)
+    if (input.attribute(a)->attribute_type() == draco::GeometryAttribute::NORMAL)
+      not_carried.push_back(a);
   double colour_reserve = grid_colours ? in.colour_reserve_bytes : 0.0;
-  // The colour coder's type byte and attribute descriptor.
+  // The colour coder's (or derived normals') type byte and attribute descriptor.
   constexpr double kColourDescriptorBytes = 8;
   std::unique_ptr<draco::PointCloud> decoded_cloud;
   draco::EncoderOptions draco_options = draco::EncoderOptions::CreateDefaultOptions();
@@ -800,8 +810,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     output.insert(output.end(), layer.decoded.begin(), layer.decoded.end());
     decoded_cloud = std::make_unique<draco::PointCloud>();
     DRACO_RETURN_IF_ERROR(BuildOutputCloud(input, points, in.input_index, output,
-                                           options.threads, decoded_cloud.get(),
-                                           grid_colours ? in.colour_attribute : -1));
+                                           options.threads, decoded_cloud.get(), not_carried));
     draco_options = MakeDracoOptions(options, *decoded_cloud);
     // Everything but the wavelet data: measure it with an empty position section.
     auto empty_or = hf::AssemblePositionSection(
@@ -812,7 +821,8 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
         EncodeContainer(*decoded_cloud, draco_options, geometry_bytes, empty.bytes, out));
     // The colour section, coded last, gets its reserve (and its descriptor a few bytes).
     const double overhead_bytes = static_cast<double>(out->size() - empty.bytes.size()) +
-                                  (grid_colours ? colour_reserve + kColourDescriptorBytes : 0.0);
+                                  (grid_colours ? colour_reserve + kColourDescriptorBytes : 0.0) +
+                                  (derived_normals ? kColourDescriptorBytes : 0.0);
     if (quality_target) {
       if (!searched) {
         DRACO_ASSIGN_OR_RETURN(QualitySearchResult found,
@@ -1177,9 +1187,21 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       colour_target.kind = hf::ColourTarget::Kind::kSectionBytes;
       colour_target.value = std::floor(colour_reserve);
     }
+    // The colours the metric compares are those of the decoded positions, which the coding
+    // moves off the resampled ones: made again there (autzen_trim, Y-PSNR at 3 bpp 33.93 ->
+    // 34.05 dB, at 5 bpp 38.81 -> 38.96).
+    DRACO_ASSIGN_OR_RETURN(colours, PrepareGridColours(in, geometry, decoded_points, layer.decoded,
+                                                       options.threads));
     auto colour_or = hf::EncodeColourSection(colours.prepared, colour_target);
     if (!colour_or.ok()) return ToDracoStatus(colour_or.status());
     colour_section = std::move(colour_or).value();
+    // Even the smallest colour section (plane headers, the layer at its coarsest step) can be
+    // more than the share: the geometry then gives up the difference.
+    if (colour_target.kind == hf::ColourTarget::Kind::kSectionBytes &&
+        static_cast<double>(colour_section.bytes.size()) > colour_reserve) {
+      colour_reserve = static_cast<double>(colour_section.bytes.size());
+      DRACO_RETURN_IF_ERROR(cut());
+    }
     decoded_rgb.resize(3 * colours.points);
     size_t used = 0;
     const hf::Status colour_decoded =
@@ -1218,8 +1240,39 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       att->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)),
                              &decoded_rgb[3 * i]);
   }
+  int normal_id = -1;
+  if (derived_normals) {
+    // What the decoder derives, from its own heights: the section is decoded once more here
+    // (the trials may have restored a cut whose heights the geometry no longer holds).
+    auto heights_or = hf::DecodePositionSection(&geometry, section.bytes.data(), section.bytes.size(),
+                                                &consumed, nullptr, options.threads);
+    if (!heights_or.ok()) return ToDracoStatus(heights_or.status());
+    auto normals_or = hf::DeriveNormals(geometry.patches, layer.decoded, options.threads);
+    if (!normals_or.ok()) return ToDracoStatus(normals_or.status());
+    const hf::PointList &normals = normals_or.value();
+    if (normals.size() != decoded_points.size())
+      return Error("internal: derived normals and points differ in number");
+    draco::GeometryAttribute normal;
+    normal.Init(draco::GeometryAttribute::NORMAL, nullptr, 3, draco::DT_FLOAT32, false,
+                sizeof(float) * 3, 0);
+    normal_id = decoded.AddAttribute(normal, true, static_cast<uint32_t>(decoded_points.size()));
+    if (normal_id < 0) return Error("cannot create the normal attribute");
+    draco::PointAttribute *att = decoded.attribute(normal_id);
+    // A unique id of its own: after every input attribute's.
+    uint32_t unique = 0;
+    for (int a = 0; a < input.num_attributes(); ++a)
+      unique = std::max(unique, input.attribute(a)->unique_id() + 1);
+    att->set_unique_id(unique);
+    for (size_t i = 0; i < normals.size(); ++i) {
+      const float n[3] = {static_cast<float>(normals[i].x()), static_cast<float>(normals[i].y()),
+                          static_cast<float>(normals[i].z())};
+      att->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)), n);
+    }
+    rep.normals_derived = true;
+  }
   DRACO_RETURN_IF_ERROR(EncodeContainer(decoded, draco_options, geometry_bytes, section.bytes, out,
-                                        code_colours ? &colour_section.bytes : nullptr, colour_id));
+                                        code_colours ? &colour_section.bytes : nullptr, colour_id,
+                                        normal_id));
 
   rep.dropped_patches = full.patches.patches.size() - prepared->patches.patches.size();
   rep.layer_points = layer.decoded.size();

@@ -5,6 +5,7 @@
 #define DRACO_EXT_HEIGHTFIELD_POINT_CLOUD_DECODER_H_
 
 #include <cstdint>
+#include <vector>
 
 #include "draco/compression/point_cloud/point_cloud_decoder.h"
 #include "hfcore/decoder.h"
@@ -23,9 +24,14 @@ class HeightFieldPointCloudDecoder : public draco::PointCloudDecoder {
   // The first error met while decoding (OK if none was recorded).
   const draco::Status &error() const { return error_; }
   bool Fail(const draco::Status &status);
+  // The colour decoder's failures, kept apart: it may run on a thread of its own (below).
+  bool FailColour(const draco::Status &status);
   // Counts the bytes per point of an attribute besides POSITION against
   // kMaxOtherAttributeBytesPerPoint (false, with the error recorded, beyond it).
   bool AddOtherAttributeBytes(int64_t bytes_per_point);
+  // Set by the position decoder once the heights are decoded (derived normals need them).
+  void set_positions_decoded() { positions_decoded_ = true; }
+  bool positions_decoded() const { return positions_decoded_; }
   // Threads for the per-patch work (<= 0: all cores); the result does not depend on it.
   void set_threads(int threads) { threads_ = threads; }
   int threads() const { return threads_; }
@@ -33,11 +39,22 @@ class HeightFieldPointCloudDecoder : public draco::PointCloudDecoder {
  protected:
   bool DecodeGeometryData() override;
   bool CreateAttributesDecoder(int32_t att_decoder_id) override;
+  // With two or more threads, the colour section (which follows the position section, whose
+  // header gives its length) is decoded on a thread of its own while the positions decode:
+  // two arithmetic-coded streams that need only the geometry section. The same cloud, and
+  // the same first error (the positions'), as one after the other.
+  bool DecodeAllAttributes() override;
 
  private:
   hf::GeometrySection geometry_;
   hf::PointList layer_points_;
   draco::Status error_;
+  draco::Status colour_error_;
+  // The attribute decoders made by CreateAttributesDecoder (owned by the base class), in file
+  // order, and which of them decode the positions and the colours (-1: none).
+  std::vector<draco::AttributesDecoderInterface *> decoders_;
+  int position_decoder_ = -1, colour_decoder_ = -1;
+  bool positions_decoded_ = false;
   int64_t other_attribute_bytes_ = 0;
   int threads_ = 0;
 };

@@ -30,7 +30,9 @@ bool HeightFieldPointCloudEncoder::GenerateAttributesEncoder(int32_t att_id) {
   // replaces the attribute ids of an encoder holding two or more attributes by their local
   // indices (0, 1, ...), which would point a shared controller at the positions.
   for (int i = 0; i < pc->num_attributes(); ++i) {
-    if (i == position_id || (colour_section_ != nullptr && i == colour_attribute_id_)) continue;
+    if (i == position_id || (colour_section_ != nullptr && i == colour_attribute_id_) ||
+        i == derived_normal_attribute_id_)
+      continue;
     AddAttributesEncoder(std::make_unique<draco::SequentialAttributeEncodersController>(
         std::make_unique<draco::LinearSequencer>(pc->num_points()), i));
     encoder_types_.push_back(kSequentialAttributesDecoderType);
@@ -45,6 +47,14 @@ bool HeightFieldPointCloudEncoder::GenerateAttributesEncoder(int32_t att_id) {
     AddAttributesEncoder(
         std::make_unique<HeightFieldColourAttributesEncoder>(colour_attribute_id_, colour_section_));
     encoder_types_.push_back(kHeightFieldColourDecoderType);
+  }
+  if (derived_normal_attribute_id_ >= 0) {
+    const draco::PointAttribute *normal = pc->attribute(derived_normal_attribute_id_);
+    if (normal == nullptr || normal->attribute_type() != draco::GeometryAttribute::NORMAL ||
+        normal->data_type() != draco::DT_FLOAT32 || normal->num_components() != 3)
+      return false;
+    AddAttributesEncoder(std::make_unique<DerivedNormalsAttributesEncoder>(derived_normal_attribute_id_));
+    encoder_types_.push_back(kDerivedNormalsDecoderType);
   }
   return true;
 }

@@ -20,15 +20,17 @@ namespace hfdraco {
 class HeightFieldPointCloudEncoder : public draco::PointCloudEncoder {
  public:
   // The sections must outlive the encoder. With a colour section, the attribute
-  // `colour_attribute_id` (COLOR, DT_UINT8 x 3) is coded by it, after the positions.
+  // `colour_attribute_id` (COLOR, DT_UINT8 x 3) is coded by it, after the positions. A
+  // `derived_normal_attribute_id` (NORMAL, DT_FLOAT32 x 3) is derived by the decoder.
   HeightFieldPointCloudEncoder(const std::vector<uint8_t> *geometry_section,
                                const std::vector<uint8_t> *position_section,
                                const std::vector<uint8_t> *colour_section = nullptr,
-                               int colour_attribute_id = -1)
+                               int colour_attribute_id = -1, int derived_normal_attribute_id = -1)
       : geometry_section_(geometry_section),
         position_section_(position_section),
         colour_section_(colour_section),
-        colour_attribute_id_(colour_attribute_id) {}
+        colour_attribute_id_(colour_attribute_id),
+        derived_normal_attribute_id_(derived_normal_attribute_id) {}
 
   uint8_t GetEncodingMethod() const override;
 
@@ -43,6 +45,7 @@ class HeightFieldPointCloudEncoder : public draco::PointCloudEncoder {
   const std::vector<uint8_t> *position_section_;
   const std::vector<uint8_t> *colour_section_;
   int colour_attribute_id_;
+  int derived_normal_attribute_id_;  // NORMAL derived by the decoder (-1: none)
   std::vector<uint8_t> encoder_types_;  // per attributes encoder, in creation order
 };
 

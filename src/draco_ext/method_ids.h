@@ -18,6 +18,9 @@ constexpr uint8_t kSequentialAttributesDecoderType = 0x00;
 // The height-field colour coder (docs/bitstream.md section 4): the COLOR attribute, as 8-bit
 // R'G'B', coded on the patch grids.
 constexpr uint8_t kHeightFieldColourDecoderType = 0xC9;
+// Normals derived from the decoded height fields (docs/bitstream.md section 3.6): the NORMAL
+// attribute, DT_FLOAT32 x 3, at zero bytes.
+constexpr uint8_t kDerivedNormalsDecoderType = 0xCA;
 
 }  // namespace hfdraco
 

@@ -43,6 +43,10 @@ set(HFDRACO_DECODER_SOURCES
   ${hf}/coding/point_layer_decoder.cc
   ${hf}/coding/layer_colours.cc
   ${hf}/coding/layer_colour_decoder.cc
+  # Derived normals (a layer point's from its nearest patch points): the k-d tree too.
+  ${hf}/geometry/neighbours.cc
+  ${hf}/geometry/normals.cc
+  ${hf}/geometry/derived_normals.cc
   ${ext}/status_convert.cc
   ${ext}/decode.cc
   ${ext}/heightfield_decoder.cc
@@ -124,6 +128,10 @@ configure_file("${features_dir}/draco_features.h.new" "${features_dir}/draco_fea
 # positions).
 set(HFDRACO_WASM_OPT -O3 CACHE STRING "optimisation level of the WebAssembly build (compile and link)")
 set(common_flags -fwasm-exceptions -ffp-contract=off ${HFDRACO_WASM_OPT})
+# nanoflann is a single header in /usr/include, which must not be on the include path of
+# emscripten (glibc's headers are there): a copy of it alone.
+find_file(NANOFLANN_HEADER nanoflann.hpp PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+configure_file("${NANOFLANN_HEADER}" "${CMAKE_CURRENT_BINARY_DIR}/nanoflann/nanoflann.hpp" COPYONLY)
 # The sources both modules need, compiled once.
 add_library(hfdraco_wasm_shared OBJECT ${HFDRACO_DECODER_SOURCES} ${DRACO_DECODER_SOURCES})
 function(hfdraco_wasm_target target)
@@ -136,6 +144,7 @@ function(hfdraco_wasm_target target)
   target_compile_options(${target} PRIVATE ${common_flags})
 endfunction()
 hfdraco_wasm_target(hfdraco_wasm_shared)
+target_include_directories(hfdraco_wasm_shared SYSTEM PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/nanoflann")
 # Draco 1.5.5 derives its iterators from std::iterator, deprecated in C++17.
 set_source_files_properties(${DRACO_DECODER_SOURCES} PROPERTIES COMPILE_OPTIONS
                             "-Wno-deprecated-declarations")
@@ -165,8 +174,6 @@ set(HFDRACO_ENCODER_SOURCES
   ${hf}/mesh_distance.cc
   ${hf}/encoder.cc
   ${hf}/colour_encoder.cc
-  ${hf}/geometry/neighbours.cc
-  ${hf}/geometry/normals.cc
   ${hf}/geometry/mls.cc
   ${hf}/geometry/knn_graph.cc
   ${hf}/geometry/orientation.cc
@@ -178,7 +185,6 @@ set(HFDRACO_ENCODER_SOURCES
   ${hf}/geometry/colour_resampling.cc
   ${hf}/geometry/height_field_builder.cc
   ${hf}/geometry/unique_points.cc
-  ${hf}/geometry/derived_normals.cc
   ${hf}/coding/arithmetic_encoder.cc
   ${hf}/coding/mask_encoder.cc
   ${hf}/coding/tarp_encoder.cc
@@ -211,10 +217,6 @@ set(DRACO_ENCODER_SOURCES
   ${dr}/core/encoder_buffer.cc
   ${dr}/metadata/metadata_encoder.cc
 )
-# nanoflann is a single header in /usr/include, which must not be on the include path of
-# emscripten (glibc's headers are there): a copy of it alone.
-find_file(NANOFLANN_HEADER nanoflann.hpp PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH REQUIRED)
-configure_file("${NANOFLANN_HEADER}" "${CMAKE_CURRENT_BINARY_DIR}/nanoflann/nanoflann.hpp" COPYONLY)
 add_executable(hfdraco_encoder_core
   ${CMAKE_CURRENT_SOURCE_DIR}/hfdraco_encoder_wasm.cc ${HFDRACO_ENCODER_SOURCES}
   ${DRACO_ENCODER_SOURCES} $<TARGET_OBJECTS:hfdraco_wasm_shared>)
