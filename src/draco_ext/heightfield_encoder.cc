@@ -1160,6 +1160,9 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     hf::ColourTarget colour_target;
     if (lossless) {
       colour_target.kind = hf::ColourTarget::Kind::kLossless;
+    } else if (quality_target && options.colour_bits_per_point > 0) {
+      colour_target.kind = hf::ColourTarget::Kind::kSectionBytes;
+      colour_target.value = std::floor(options.colour_bits_per_point * n_in / 8.0);
     } else if (quality_target) {
       // A quality target is the geometry's: colours a tenth (10 dB) below what the
       // resampling costs them, which leaves that visible error unchanged.
