@@ -126,6 +126,38 @@ TEST_F(SphereTest, ThreadedProjectionIsBitIdentical) {
   for (size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], four[i]) << i;
 }
 
+// A call that continues the previous one (the next step of a line search) may reuse its
+// candidates: the same neighbours, so the result of a fresh call up to rounding (distances
+// computed by us rather than by the tree); exactly a fresh call's where the previous call was
+// on another surface or far away (then the candidates must not be used).
+TEST_F(SphereTest, ContinuedProjectionEqualsFreshOne) {
+  const MlsSurface shifted(sphere_->points);  // same points, another surface object
+  const PointList directions = RandomDirections(500, 21);
+  size_t continued = 0;
+  for (size_t k = 0; k + 1 < directions.size(); ++k) {
+    const Vec3 q = (kRadius + 0.3 * kSpacing) * directions[k];
+    const MlsProjection first = surface_->Project(q);
+    ASSERT_TRUE(first.ok);
+    // Near: the foot point, nudged off the surface, as the resampler's next step.
+    const Vec3 near = first.point + 0.05 * kSpacing * first.normal;
+    const MlsProjection fresh = surface_->Project(near);
+    surface_->Project(q);
+    const MlsProjection reused = surface_->Project(near, /*continue_previous=*/true);
+    ASSERT_TRUE(reused.ok);
+    ASSERT_LT((fresh.point - reused.point).norm(), 1e-9 * kSpacing) << k;
+    ASSERT_LT((fresh.normal - reused.normal).norm(), 1e-9) << k;
+    ++continued;
+    // Far, and after a call on another surface: nothing stale may serve.
+    const Vec3 far = (kRadius + 0.3 * kSpacing) * directions[k + 1];
+    const MlsProjection far_fresh = surface_->Project(far);
+    surface_->Project(q);
+    EXPECT_EQ(far_fresh.point, surface_->Project(far, true).point) << k;
+    shifted.Project(far);
+    EXPECT_EQ(fresh.point, surface_->Project(near, true).point) << k;
+  }
+  EXPECT_EQ(continued, directions.size() - 1);
+}
+
 TEST(MlsTorus, ProjectsOntoTorusWithAccurateNormals) {
   const double major = 1.0, minor = 0.35, spacing = 0.02;
   const hftest::SampledSurface torus = hftest::SampleTorus(major, minor, spacing);

@@ -1,6 +1,7 @@
 #include "hfcore/geometry/mls.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -100,6 +101,7 @@ struct MlsSurface::Scratch {
   double candidate_radius = 0.0;     // distance of the farthest candidate from candidate_centre
   bool candidates_complete = false;  // the query returned the whole point set
   bool candidates_valid = false;
+  uint64_t candidates_surface = 0;  // MlsSurface::id_ of the surface they belong to
 };
 
 namespace {
@@ -115,6 +117,8 @@ MlsSurface::Scratch &MlsSurface::ThreadScratch() {
 
 MlsSurface::MlsSurface(const PointList &points, const MlsOptions &options)
     : points_(points), options_(options), tree_(new KdTree3(points)) {
+  static std::atomic<uint64_t> next_id{1};
+  id_ = next_id.fetch_add(1);
   options_.spacing_neighbours = std::min(64, std::max(1, options_.spacing_neighbours));
   options_.min_neighbours = std::max(3, options_.min_neighbours);
   options_.fit_neighbours = std::max(options_.min_neighbours, options_.fit_neighbours);
@@ -233,6 +237,7 @@ void MlsSurface::GatherNeighbours(const Vec3 &centre, size_t wanted, Scratch *sc
   scratch->candidate_radius = candidates.empty() ? 0.0 : std::sqrt(candidates.back().sq_dist);
   scratch->candidates_complete = candidates.size() < wanted + kExtraCandidates;
   scratch->candidates_valid = true;
+  scratch->candidates_surface = id_;
   nb.assign(candidates.begin(),
             candidates.begin() + static_cast<std::ptrdiff_t>(std::min(wanted, candidates.size())));
 }
@@ -331,7 +336,7 @@ bool MlsSurface::FitAt(const Vec3 &centre, LocalFit *fit, Neighbour *nearest) co
   return true;
 }
 
-MlsProjection MlsSurface::Project(const Vec3 &q) const {
+MlsProjection MlsSurface::Project(const Vec3 &q, bool continue_previous) const {
   MlsProjection out;
   out.point = q;
   if (points_.empty() || !(median_spacing_ > 0.0) || !IsFinite(q)) return out;
@@ -341,7 +346,9 @@ MlsProjection MlsSurface::Project(const Vec3 &q) const {
   // regions) F contracts only linearly, by a steady ratio along a steady line (or oscillates
   // across it); then the step is extrapolated to the limit of that geometric series
   // (Aitken-like). Every iterate is re-fitted, so this changes the speed, not the fixed point.
-  ThreadScratch().candidates_valid = false;  // candidates are reused within one call only
+  // Candidates are reused within one call, and from the previous call where asked.
+  Scratch &scratch = ThreadScratch();
+  if (!continue_previous || scratch.candidates_surface != id_) scratch.candidates_valid = false;
   Vec3 x = q;
   LocalFit fit;
   Neighbour nearest{0, 0.0};

@@ -68,7 +68,11 @@ class MlsSurface {
 
   // Orthogonal projection of q onto the MLS surface (Newton-like fixed point iteration).
   // Never returns NaN: on failure `point` is q (or the last finite iterate) and ok = false.
-  MlsProjection Project(const Vec3 &q) const;
+  // `continue_previous`: q is near the previous Project() call's on this thread and surface
+  // (e.g. the next step of one grid cell's line search), whose k-d tree candidates may then
+  // serve this call's fits. The neighbours are the exact nearest either way; callers keep the
+  // sequence of calls independent of the thread count, as ties may be broken differently.
+  MlsProjection Project(const Vec3 &q, bool continue_previous = false) const;
 
   const PointList &points() const { return points_; }
   const KdTree3 &tree() const { return *tree_; }
@@ -97,6 +101,7 @@ class MlsSurface {
   std::unique_ptr<KdTree3> tree_;
   std::vector<double> spacing_;
   double median_spacing_ = 0.0;
+  uint64_t id_ = 0;  // unique per surface: whose candidates a thread's scratch holds
 };
 
 }  // namespace hf

@@ -115,7 +115,8 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
       Vec3 best_normal = Vec3::Zero();
       for (int it = 0; it < options.max_iterations; ++it) {
         const Vec3 x = frame.PointAt(i, j, h);
-        const MlsProjection proj = surface.Project(x);
+        // The line's later steps are near the first: its neighbours can serve them.
+        const MlsProjection proj = surface.Project(x, /*continue_previous=*/it > 0);
         ++projections[cell];
         if (!proj.ok || !IsFinite(proj.point) || !IsFinite(proj.normal)) break;
         const Vec3 offset = proj.point - x;
