@@ -1,7 +1,12 @@
 // The height-field method through the command-line tools.
+#include <cstdint>
+#include <cstdio>
+#include <memory>
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "draco/compression/encode.h"
 
 #include "util/draco_fixtures.h"
 #include "util/surfaces.h"
@@ -91,10 +96,50 @@ TEST_F(HeightFieldTools, UnreachableRateIsNamedWithTheSmallestSize) {
                             "smallest reachable size is "),
             std::string::npos)
       << enc.output;
+  // No attributes besides the positions: nothing else to blame.
+  EXPECT_EQ(enc.output.find("coder carries"), std::string::npos) << enc.output;
   // The size named is the file written.
   const std::string named = "smallest reachable size is " + std::to_string(hftest::FileSize(drc)) +
                             " bytes";
   EXPECT_NE(enc.output.find(named), std::string::npos) << enc.output;
+}
+
+// Where the attributes Draco codes fill the file (a LAS file's intensity), the warning says so.
+TEST_F(HeightFieldTools, UnreachableRateNamesTheAttributesThatFillTheFile) {
+  const hftest::SampledSurface terrain = hftest::SampleTerrain(1.0, 0.01, 0.05, 9.0);
+  std::unique_ptr<draco::PointCloud> pc = hftest::MakeDracoPointCloud(terrain.points, {});
+  draco::GeometryAttribute generic;
+  generic.Init(draco::GeometryAttribute::GENERIC, nullptr, 1, draco::DT_UINT16, false, 2, 0);
+  const int id = pc->AddAttribute(generic, true, static_cast<uint32_t>(pc->num_points()));
+  uint32_t state = 12345;
+  for (draco::PointIndex i(0); i < pc->num_points(); ++i) {
+    state = state * 1664525u + 1013904223u;  // noise: about 16 bits a point whatever the coder
+    const uint16_t value = static_cast<uint16_t>(state >> 16);
+    pc->attribute(id)->SetAttributeValue(draco::AttributeValueIndex(i.value()), &value);
+  }
+  draco::Encoder encoder;
+  encoder.SetEncodingMethod(draco::POINT_CLOUD_SEQUENTIAL_ENCODING);
+  draco::EncoderBuffer buffer;
+  ASSERT_TRUE(encoder.EncodePointCloudToBuffer(*pc, &buffer).ok());
+  const std::string input = dir_ + "/noisy.drc", drc = dir_ + "/noisy_hf.drc";
+  {
+    std::FILE *f = std::fopen(input.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    ASSERT_EQ(std::fwrite(buffer.data(), 1, buffer.size(), f), buffer.size());
+    std::fclose(f);
+  }
+  auto enc = RunCommand(ToolPath("hfdraco_encoder") + " -i " + input + " -o " + drc +
+                        " -method heightfield -bpp 4 -quiet");
+  ASSERT_EQ(enc.exit_code, 0) << enc.output;
+  EXPECT_NE(enc.output.find("cannot be met"), std::string::npos) << enc.output;
+  EXPECT_NE(enc.output.find("bits per point are the attributes Draco's coder carries (GENERIC)"),
+            std::string::npos)
+      << enc.output;
+  // Without them the rate is met, and no such warning.
+  auto skipped = RunCommand(ToolPath("hfdraco_encoder") + " -i " + input + " -o " + drc +
+                            " -method heightfield -bpp 4 -quiet --skip GENERIC");
+  ASSERT_EQ(skipped.exit_code, 0) << skipped.output;
+  EXPECT_EQ(skipped.output.find("warning"), std::string::npos) << skipped.output;
 }
 
 TEST_F(HeightFieldTools, MeshesNeedPointCloudFlag) {

@@ -17,6 +17,7 @@
 #include "draco/mesh/mesh.h"
 #include "draco_ext/decode.h"
 #include "draco_ext/geometry_io.h"
+#include "draco_ext/las_reader.h"
 #include "draco_ext/stock_encode.h"
 #include "heightfield_flags.h"
 #include "hfdraco/hfdraco.h"
@@ -363,6 +364,35 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
                    "instead\n",
                    r.target_bits_per_point, smallest,
                    8.0 * smallest / std::max<size_t>(1, r.input_points));
+      // Say what fills the file where it is the attributes Draco codes (a LAS file's
+      // intensity and classification: autzen_trim at -bpp 8, 7.8 of the 10.4 bits written).
+      constexpr double kContainerBits = 1024;  // header and metadata, not the attributes
+      const double attribute_bpp =
+          std::max(0.0, static_cast<double>(r.container_bits) - kContainerBits) /
+          static_cast<double>(std::max<size_t>(1, r.input_points));
+      std::string names;
+      if (attribute_bpp >= 0.25 * r.target_bits_per_point) {
+        for (int i = 0; i < geometry->num_attributes(); ++i) {
+          const draco::PointAttribute *a = geometry->attribute(i);
+          const auto type = a->attribute_type();
+          if (type == draco::GeometryAttribute::POSITION) continue;
+          if (type == draco::GeometryAttribute::COLOR && r.colour_coded) continue;
+          if (type == draco::GeometryAttribute::NORMAL && r.normals_derived) continue;
+          std::string name = draco::GeometryAttribute::TypeToString(type);
+          const draco::AttributeMetadata *m = geometry->GetAttributeMetadataByAttributeId(i);
+          std::string label;
+          if (m != nullptr && m->GetEntryString(hfdraco::kLasAttributeNameKey, &label))
+            name += " " + label;
+          names += (names.empty() ? "" : ", ") + name;
+        }
+      }
+      if (!names.empty()) {
+        std::fprintf(stderr,
+                     "hfdraco_encoder: warning: of those, %.4f bits per point are the attributes "
+                     "Draco's coder carries (%s), at -qn/-qt/-qg quantization; drop them with "
+                     "--skip (e.g. --skip GENERIC) or quantize them coarser\n",
+                     attribute_bpp, names.c_str());
+      }
     }
     *details += line;
   } else if (ho.target_psnr > 0) {
