@@ -58,6 +58,8 @@ heavy=(
   Determinism.SameBytesAcrossRunsAndThreadCounts
   Determinism.DifferentFlagsGiveDifferentFiles
   ProgressTools.BenchPrintsALinePerConfigurationUnlessQuiet
+  TilesTest.SameBytesForOneAndTwoThreads
+  TilesTest.UnionOfLeavesIsCloseToTheInput
 )
 skip="^($(IFS='|'; echo "${heavy[*]}"))\$"
 HFDRACO_MODELS_DIR="" ctest --test-dir "$sanitize" --output-on-failure -j"$jobs" -E "$skip" ||

@@ -128,3 +128,13 @@ add_subdirectory(python)
 
 # Browser side (WebAssembly decoder in Node, viewer in headless Chromium): web/web_tests.cmake.
 include(${PROJECT_SOURCE_DIR}/web/web_tests.cmake)
+
+# The tiler: tileset structure, decoding, union against the input, thread independence, budget
+# and bad input (runs hfdraco_tiles on a generated terrain of 62,500 points).
+hfdraco_add_test(test_tiles test_tiles.cc LIBS hfdraco_tiler)
+target_compile_definitions(test_tiles PRIVATE
+  HFDRACO_NODE_DIR="${CMAKE_BINARY_DIR}/node"
+  HFDRACO_GLTF_VALIDATE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/util/validate_gltf.js")
+if(TARGET hfdraco_tiles)
+  add_dependencies(test_tiles hfdraco_tiles)
+endif()

@@ -36,5 +36,10 @@ target_link_libraries(hfdraco_gltf PRIVATE hfdraco_gltf_pipeline hfdraco_tool_pr
 # A generated test surface for the README's main job when the default model cannot be fetched.
 hfdraco_add_tool(hfdraco_make_surface hfdraco_make_surface.cc bumpy_sphere.cc)
 
+# 3D Tiles 1.1 tileset of height-field glb tiles from a PLY/LAS streamed within a memory budget.
+hfdraco_add_tool(hfdraco_tiles hfdraco_tiles.cc heightfield_flags.cc)
+target_link_libraries(hfdraco_tiles PRIVATE hfdraco_tiler)
+
 install(TARGETS hfdraco_encoder hfdraco_decoder hfdraco_metrics hfdraco_bench hfdraco_gltf
+                hfdraco_tiles
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -49,3 +49,17 @@ add_library(hfdraco_gltf_pipeline STATIC
 )
 target_link_libraries(hfdraco_gltf_pipeline PUBLIC hfdraco nlohmann_json::nlohmann_json)
 hfdraco_target_defaults(hfdraco_gltf_pipeline)
+
+# Tiler (hfdraco_tiles): streamed input, octree split by count, spill files, tile encodes into
+# height-field glb files, 3D Tiles 1.1 tileset.json (docs/tiles.md). A library of its own
+# because it writes glTF: hfdraco_gltf_pipeline sits on top of hfdraco, so these files cannot
+# be in hfdraco itself.
+add_library(hfdraco_tiler STATIC
+  tiles/tile_reader.cc
+  tiles/octree_split.cc
+  tiles/tile_store.cc
+  tiles/tileset_writer.cc
+  tiles/tiler.cc
+)
+target_link_libraries(hfdraco_tiler PUBLIC hfdraco_gltf_pipeline Threads::Threads)
+hfdraco_target_defaults(hfdraco_tiler)

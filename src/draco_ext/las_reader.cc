@@ -1,5 +1,6 @@
 #include "draco_ext/las_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -88,10 +89,9 @@ bool FileHasLasSignature(const std::string &path) {
   return in.gcount() == sizeof(magic) && HasLasSignature(magic, sizeof(magic));
 }
 
-draco::StatusOr<std::unique_ptr<draco::PointCloud>> ReadLasFromBuffer(const char *data,
-                                                                      size_t size,
-                                                                      const std::string &name,
-                                                                      LasReadInfo *info_out) {
+draco::Status ParseLasHeader(const char *data, size_t data_size, uint64_t size,
+                             const std::string &name, LasReadInfo *info_out,
+                             uint64_t *point_data_offset_out) {
   const std::string where = "LAS file '" + name + "': ";
   auto error = [&where](const std::string &message) {
     return draco::Status(draco::Status::IO_ERROR, where + message);
@@ -101,8 +101,8 @@ draco::StatusOr<std::unique_ptr<draco::PointCloud>> ReadLasFromBuffer(const char
   };
   LasReadInfo info;
 
-  if (!HasLasSignature(data, size)) return error("no LAS signature \"LASF\" at the start");
-  if (size < kHeaderSize12) {
+  if (!HasLasSignature(data, data_size)) return error("no LAS signature \"LASF\" at the start");
+  if (size < kHeaderSize12 || data_size < kHeaderSize12) {
     return error("the file has " + std::to_string(size) +
                  " bytes, fewer than a LAS header (227)");
   }
@@ -125,6 +125,9 @@ draco::StatusOr<std::unique_ptr<draco::PointCloud>> ReadLasFromBuffer(const char
     return error("header size " + std::to_string(header_size) + " is past the end of the file (" +
                  std::to_string(size) + " bytes)");
   }
+  if (data_size < std::min<uint64_t>(size, header_size)) {
+    return error("the header could not be read");
+  }
   const uint64_t point_data_offset = U32(data + kPointDataOffsetAt);
   if (point_data_offset < header_size) {
     return error("offset to point data " + std::to_string(point_data_offset) +
@@ -142,7 +145,8 @@ draco::StatusOr<std::unique_ptr<draco::PointCloud>> ReadLasFromBuffer(const char
   {
     const uint32_t num_vlrs = U32(data + kNumVlrsAt);
     uint64_t at = header_size;
-    for (uint32_t v = 0; v < num_vlrs && at + kVlrHeaderSize <= point_data_offset; ++v) {
+    const uint64_t vlr_end = std::min<uint64_t>(point_data_offset, data_size);
+    for (uint32_t v = 0; v < num_vlrs && at + kVlrHeaderSize <= vlr_end; ++v) {
       const char *vlr = data + at;
       char user_id[17] = {};
       std::memcpy(user_id, vlr + 2, 16);
@@ -188,10 +192,6 @@ draco::StatusOr<std::unique_ptr<draco::PointCloud>> ReadLasFromBuffer(const char
                  std::to_string(size) + " bytes (room for " + std::to_string(available) +
                  " points)");
   }
-  if (info.num_points > static_cast<uint64_t>(std::numeric_limits<int32_t>::max())) {
-    return unsupported(std::to_string(info.num_points) +
-                       " points are more than a Draco point cloud holds");
-  }
 
   static const char *kAxis[3] = {"X", "Y", "Z"};
   for (int c = 0; c < 3; ++c) {
@@ -206,6 +206,35 @@ draco::StatusOr<std::unique_ptr<draco::PointCloud>> ReadLasFromBuffer(const char
                    " is not finite");
     }
   }
+
+  *info_out = std::move(info);
+  *point_data_offset_out = point_data_offset;
+  return draco::OkStatus();
+}
+
+int LasRgbOffset(int point_format) {
+  return point_format >= 0 && point_format <= kMaxPointFormat ? kRgbAt[point_format] : -1;
+}
+
+draco::StatusOr<std::unique_ptr<draco::PointCloud>> ReadLasFromBuffer(const char *data,
+                                                                      size_t size,
+                                                                      const std::string &name,
+                                                                      LasReadInfo *info_out) {
+  const std::string where = "LAS file '" + name + "': ";
+  auto unsupported = [&where](const std::string &message) {
+    return draco::Status(draco::Status::UNSUPPORTED_FEATURE, where + message);
+  };
+  LasReadInfo info;
+  uint64_t point_data_offset = 0;
+  DRACO_RETURN_IF_ERROR(ParseLasHeader(data, size, size, name, &info, &point_data_offset));
+  if (info.num_points > static_cast<uint64_t>(std::numeric_limits<int32_t>::max())) {
+    return unsupported(std::to_string(info.num_points) +
+                       " points are more than a Draco point cloud holds");
+  }
+  const int base_length = kBaseRecordLength[info.point_format];
+  static const char *kAxis[3] = {"X", "Y", "Z"};
+  const std::string version =
+      std::to_string(info.version_major) + "." + std::to_string(info.version_minor);
 
   const uint32_t n = static_cast<uint32_t>(info.num_points);
   const char *records = data + point_data_offset;

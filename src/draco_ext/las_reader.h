@@ -65,6 +65,19 @@ draco::StatusOr<std::unique_ptr<draco::PointCloud>> ReadLasFromBuffer(const char
                                                                       const std::string &name,
                                                                       LasReadInfo *info = nullptr);
 
+// The public header checks of ReadLasFromBuffer (signature, version, sizes, LAZ, point format,
+// record length, point count against the file size, scale and offset) without the records, for
+// readers that stream them (src/draco_ext/tiles/tile_reader.h). `data` holds the first
+// `data_size` bytes of a file of `size` bytes: at least the header, and the VLRs (up to the
+// point data offset) for the LAZ check to see them all. Fills `info` except origin, has_color,
+// color_16bit and notes (they need the records); the point count may exceed what a Draco
+// point cloud holds (ReadLasFromBuffer refuses that).
+draco::Status ParseLasHeader(const char *data, size_t data_size, uint64_t size,
+                             const std::string &name, LasReadInfo *info,
+                             uint64_t *point_data_offset);
+// Where RGB starts in a record of `point_format` (0-10), or -1 if the format has none.
+int LasRgbOffset(int point_format);
+
 // Reads the LAS file at `path`.
 draco::StatusOr<std::unique_ptr<draco::PointCloud>> ReadLasFile(const std::string &path,
                                                                 LasReadInfo *info = nullptr);
