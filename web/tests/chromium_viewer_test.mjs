@@ -37,7 +37,7 @@ try {
 } catch (e) {
   skip(`playwright-core not installed in ${web}/node_modules (scripts/web.sh installs it)`);
 }
-for (const tool of ['hfdraco_gltf', 'hfdraco_encoder', 'hfdraco_make_surface']) {
+for (const tool of ['hfdraco_gltf', 'hfdraco_encoder', 'hfdraco_make_surface', 'hfdraco_tiles']) {
   if (!fs.existsSync(path.join(bin, tool))) skip(`${tool} not built in ${bin}`);
 }
 fs.rmSync(tmp, { recursive: true, force: true });
@@ -102,6 +102,15 @@ function readPlyPositions(bytes) {
   const out = [];
   for (let i = 0; i < 3 * count; ++i) out.push(bytes.readFloatLE(end + 4 * i));
   return out;
+}
+// A 3D Tiles tileset of the surface (hfdraco_tiles), a copy whose root content is missing, and
+// a JSON with a root but an unknown version.
+run('hfdraco_tiles', surface, path.join(data, 'tiles'), '-bpp', '3', '-tile_points', '6000', '-scale', '1', '-quiet');
+{
+  const tileset = JSON.parse(fs.readFileSync(path.join(data, 'tiles', 'tileset.json'), 'utf8'));
+  tileset.root.content.uri = 'tiles/missing.glb';
+  fs.writeFileSync(path.join(data, 'tiles', 'broken_tileset.json'), JSON.stringify(tileset));
+  fs.writeFileSync(path.join(data, 'future_tileset.json'), JSON.stringify({ asset: { version: '2.0' }, geometricError: 1, root: { geometricError: 0 } }));
 }
 let bunny = null;
 if (models && fs.existsSync(path.join(models, 'bunny.ply'))) {
@@ -271,7 +280,11 @@ try {
   }
   check(page.workers().length >= 1, `no Web Worker was started (${page.workers().length})`);
 
+  await checkTileset();
+
   const errors = [
+    ['tiles/broken_tileset.json&sse=2000', 'tiles/missing.glb: HTTP 404'],
+    ['future_tileset.json', 'tileset: unsupported asset.version 2.0'],
     ['garbage.drc', 'not a Draco file (it does not start with "DRACO")'],
     ['surface_hf_damaged.glb', nativeError(path.join(data, 'surface_hf_damaged.glb'))],
     ['missing.glb', 'HTTP 404 for /test-data/missing.glb'],
@@ -323,6 +336,47 @@ async function checkAttributes(file) {
   }
   check(bad === 0, `${file}: ${bad} of the first 100 points' attribute values in three differ from hfdraco_decoder's`);
   if (hasColour) check(got.colorNormalized === true, `${file}: COLOR_0 should stay normalized bytes`);
+}
+
+// The tileset. With a screen-space error of 2000 pixels allowed, the viewer's first view needs
+// the root alone: only it is loaded and shown. From inside the root's box the leaves there are
+// loaded and replace it. At the default 16 pixels the picture is there from the first frame.
+async function checkTileset() {
+  const file = 'tiles/tileset.json';
+  const json = JSON.parse(fs.readFileSync(path.join(data, file), 'utf8'));
+  let tiles = 0, leaves = 0;
+  const walk = (t) => { ++tiles; if (!t.children || !t.children.length) ++leaves; (t.children || []).forEach(walk); };
+  walk(json.root);
+  const rootPoints = positionCount(path.join(data, 'tiles', json.root.content.uri));
+  const state = await openInViewer(file + '&sse=2000');
+  if (!check(state.status === 'ok', `${file}: status ${state.status} (${state.error || ''})`)) return;
+  check(Number(state.tiles) === tiles, `${file}: viewer has ${state.tiles} tiles, the tileset ${tiles}`);
+  check(state.method === `3D Tiles (${tiles} tiles)`, `${file}: method ${state.method}`);
+  check(state.tilesVisible === '1' && state.deepestVisible === '0' && state.tilesLoaded === '1',
+    `${file}: from afar the root alone should be loaded and shown (${state.tilesVisible} shown, depth ${state.deepestVisible}, ${state.tilesLoaded} loaded)`);
+  check(Number(state.points) === rootPoints, `${file}: from afar ${state.points} points shown, the root has ${rootPoints}`);
+  const near = await page.evaluate(async () => {
+    const v = window.hfdracoViewer;
+    const box = v.tileset.worldBox();
+    const centre = box.getCenter(box.min.clone());
+    const size = box.getSize(box.min.clone());
+    v.camera.position.set(centre.x, centre.y, centre.z + 0.45 * size.z);  // inside the root's box
+    v.camera.near = size.length() / 1e4;
+    v.camera.updateProjectionMatrix();
+    await v.refresh();
+    return { ...document.body.dataset };
+  });
+  check(Number(near.deepestVisible) >= 1 && Number(near.tilesLoaded) > 1 && Number(near.tilesLoaded) <= tiles,
+    `${file}: close up, depth ${near.deepestVisible} with ${near.tilesLoaded} loaded`);
+  check(!near.error, `${file}: close up, error ${near.error}`);
+  const full = await openInViewer(file);
+  check(full.status === 'ok' && Number(full.points) > 0, `${file} at 16 pixels: status ${full.status}, ${full.points} points`);
+  const shot = decodePng(await page.screenshot({ path: path.join(tmp, 'tileset.png') }));
+  const centre = foreground(shot, 0.4, 0.4, 0.6, 0.6);
+  check(centre > 0.5, `${file}: only ${(100 * centre).toFixed(1)}% of the model region is drawn`);
+  console.log(`ok ${file}: ${tiles} tiles (${leaves} leaves); at 2000 px the root alone (${state.points} points), ` +
+    `close up ${near.tilesVisible} shown (depth ${near.deepestVisible}, ${near.points} points, ${near.tilesLoaded} loaded); ` +
+    `at 16 px ${full.tilesVisible} shown (depth ${full.deepestVisible}), model region ${(100 * centre).toFixed(0)}% foreground`);
 }
 
 // The native decoder's message for the stream of a glb (its bufferView written as a .drc).
