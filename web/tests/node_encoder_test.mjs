@@ -123,6 +123,7 @@ const FLAGS = {
   splitAngle: '-split_angle', mergeAngle: '-merge_angle', precompensate: '-precompensate',
   quantizeNormal: '-qn', compressionLevel: '-cl',
   colorCodec: '-color_codec', colorWeight: '-color_weight', colorBpp: '-color_bpp',
+  normals: '-normals',
 };
 function nativeEncode(ply, options, asPointCloud) {
   const out = path.join(tmp, `native_${Math.random().toString(36).slice(2)}.drc`);
@@ -237,6 +238,20 @@ const withAttributes = compareEncoders('surface with normals and colours', attri
   const decoded = decoder.decode(withAttributes);
   check(decoded.attributes.NORMAL instanceof Float32Array && decoded.attributes.COLOR_0 instanceof Uint8Array,
     'normals and colours are in the stream');
+  check(!withAttributes.report.normalsDerived, 'coded normals: report.normalsDerived is false');
+}
+{
+  // Derived normals: the same bytes as hfdraco_encoder -normals derived, no normal bits, and
+  // the decoder gives normals all the same.
+  const points = { positions: attributed.positions, normals: attributed.normals, colors: attributed.colors };
+  const derived = compareEncoders('surface with normals and colours, normals derived', attributedFile, points,
+    { normals: 'derived' }, false, true);
+  check(derived.report.normalsDerived, 'normals derived: report.normalsDerived');
+  const decoded = decoder.decode(derived);
+  check(decoded.attributes.NORMAL instanceof Float32Array && decoded.attributes.NORMAL.length === 3 * decoded.pointCount,
+    'normals derived: the decoder gives a normal per point');
+  check(derived.length < withAttributes.length || derived.report.bits.wavelet > withAttributes.report.bits.wavelet,
+    `normals derived: the normals' bits go to the geometry (${derived.report.bits.wavelet} against ${withAttributes.report.bits.wavelet} wavelet bits)`);
 }
 
 // --- The bunny (real scan, with faces: the reference of the points metric). ---
@@ -268,6 +283,7 @@ expectError('bad metric', () => encoder.encode(p, { qualityMetric: 'foo' }), /qu
 expectError('string bpp', () => encoder.encode(p, { bitsPerPoint: '2' }), /bitsPerPoint expects/);
 expectError('bad colour codec', () => encoder.encode(p, { colorCodec: 'jpeg' }), /colorCodec expects "heightfield" or "draco", got "jpeg"/);
 expectError('negative colour weight', () => encoder.encode(p, { colorWeight: -1 }), /colorWeight expects a weight in \[0, 1000\], got -1/);
+expectError('bad normals mode', () => encoder.encode(p, { normals: 'estimated' }), /normals expects "coded" or "derived", got "estimated"/);
 expectError('zero colour bpp', () => encoder.encode(p, { colorBpp: 0 }), /colorBpp expects bits per point in \(0, 1000\]/);
 expectError('colour share above the rate', () => encoder.encode(coloured, { bitsPerPoint: 2, colorBpp: 3 }),
   /colour bits per point must be below the file's bits per point/);

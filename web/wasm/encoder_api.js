@@ -17,17 +17,19 @@
 //            the default: RGB colours coded on the patch grids, sharing the rate with the
 //            geometry | 'draco': Draco's attribute coder), colorWeight (0..1000, default 1:
 //            the rate split maximises geometry PSNR + colorWeight x colour PSNR), colorBpp
-//            (bits per input point in (0, 1000], below the file's: pins the colour share)
+//            (bits per input point in (0, 1000], below the file's: pins the colour share),
+//            normals ('coded', the default: the input's normals by Draco's coder | 'derived':
+//            none coded, the decoder derives them from the decoded height fields)
 //            (the flags of hfdraco_encoder).
 //   returns: Uint8Array (the .drc stream) with a `report` property; report.color: { coded
 //            (on the grid), bits (then in report.bits.color, not in bits.container),
 //            layerBits (the point layer's part), codingMse, resamplingMse (the encoder's
-//            estimates, (6 Y + Cb + Cr) / 8 weighted, 8-bit units) }.
+//            estimates, (6 Y + Cb + Cr) / 8 weighted, 8-bit units) }; report.normalsDerived.
 
 var HFE_OPTION_SLOTS = ['bitsPerPoint', 'bytes', 'psnr', 'allBitplanes', 'splitAngle',
   'mergeAngle', 'maxPatches', 'scale', 'qualityMetric', 'trimBorders', 'precompensate',
   'zeroPadding', 'levels', 'quantizeNormal', 'quantizeTexcoord', 'quantizeGeneric',
-  'compressionLevel', 'colorCodec', 'colorWeight', 'colorBpp'];
+  'compressionLevel', 'colorCodec', 'colorWeight', 'colorBpp', 'normals'];
 var HFE_RATE_OPTIONS = ['bitsPerPoint', 'bytes', 'psnr', 'allBitplanes'];
 // Draco attribute types and data types.
 var HFE_TYPES = { POSITION: 0, NORMAL: 1, COLOR: 2, TEX_COORD: 3, GENERIC: 4 };
@@ -101,6 +103,9 @@ function hfeOptionValues(options) {
         v = v === 'draco' ? 1 : 0; break;
       case 'colorWeight': v = hfeNumber(key, v, function (x) { return x >= 0 && x <= 1000; }, 'a weight in [0, 1000]'); break;
       case 'colorBpp': v = hfeNumber(key, v, function (x) { return x > 0 && x <= 1000; }, 'bits per point in (0, 1000]'); break;
+      case 'normals':
+        if (v !== 'coded' && v !== 'derived') throw new RangeError('hfdraco encode: option normals expects "coded" or "derived", got ' + JSON.stringify(v));
+        v = v === 'derived' ? 1 : 0; break;
     }
     values[slot] = v;
   });
@@ -204,6 +209,7 @@ Module['encode'] = function (points, options) {
       samplingScale: f(18), rateSaturated: f(19) !== 0,
       color: { coded: f(25) !== 0, bits: f(26), layerBits: f(27), codingMse: f(28),
                resamplingMse: f(29) },
+      normalsDerived: f(30) !== 0,
       geometryReport: hfeCString(_hfe_geometry_report(job)),
     };
     return out;

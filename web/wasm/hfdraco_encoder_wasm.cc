@@ -37,7 +37,7 @@ enum Option {
   kBitsPerPoint, kBytes, kPsnr, kAllBitplanes, kSplitAngle, kMergeAngle, kMaxPatches,
   kSamplingScale, kQualityMetric, kTrimBorders, kPrecompensate, kZeroPadding, kLevels,
   kNormalBits, kTexCoordBits, kGenericBits, kCompressionLevel, kColorCodec, kColorWeight,
-  kColorBitsPerPoint, kNumOptions
+  kColorBitsPerPoint, kNormals, kNumOptions
 };
 
 bool Given(const double *o, int i) { return o[i] == o[i]; }
@@ -161,6 +161,11 @@ EMSCRIPTEN_KEEPALIVE int hfe_encode(EncodeJob *job, const double *o) {
   if (Given(o, kColorCodec)) options.colour_codec = o[kColorCodec] != 0 ? ColourCodec::kDraco : ColourCodec::kHeightField;
   if (Given(o, kColorWeight)) options.colour_weight = o[kColorWeight];
   if (Given(o, kColorBitsPerPoint)) options.colour_bits_per_point = o[kColorBitsPerPoint];
+  // kNormals: 0 = the input's normals coded by Draco's coder, 1 = derived by the decoder.
+  if (Given(o, kNormals)) {
+    options.normals = o[kNormals] != 0 ? hfdraco::HeightFieldEncoderOptions::NormalsMode::kDerived
+                                       : hfdraco::HeightFieldEncoderOptions::NormalsMode::kCoded;
+  }
   if (options.quality_metric == Metric::kPoints && job->reference &&
       job->reference->num_faces() > 0) {
     options.reference_mesh = job->reference.get();
@@ -199,7 +204,7 @@ EMSCRIPTEN_KEEPALIVE uint32_t hfe_stream_size(const EncodeJob *job) {
 // 17 bbox diagonal, 18 sampling scale used, 19 rate saturated, 20 point layer bits, 21 point
 // layer points, 22 uncovered input points, 23 of those left out, 24 patches left to the layer,
 // 25 colours coded on the grid, 26 colour bits (not in the container bits then), 27 of those
-// the point layer's, 28 colour coding mse, 29 colour resampling mse.
+// the point layer's, 28 colour coding mse, 29 colour resampling mse, 30 normals derived.
 EMSCRIPTEN_KEEPALIVE double hfe_report(const EncodeJob *job, int field) {
   const hfdraco::HeightFieldEncodeReport &r = job->report;
   switch (field) {
@@ -233,6 +238,7 @@ EMSCRIPTEN_KEEPALIVE double hfe_report(const EncodeJob *job, int field) {
     case 27: return static_cast<double>(r.colour_layer_bits);
     case 28: return r.colour_coding_mse;
     case 29: return r.colour_resampling_mse;
+    case 30: return r.normals_derived ? 1 : 0;
   }
   return 0;
 }
