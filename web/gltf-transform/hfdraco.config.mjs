@@ -80,6 +80,10 @@ Documentation: docs/gltf_extension.md of the hfdraco project.
       .option('--quantize-texcoord <bits>', 'Quantization bits for texture coordinates (default 10).', { validator: number('quantize-texcoord') })
       .option('--quantize-generic <bits>', 'Quantization bits for other attributes (default 8).', { validator: number('quantize-generic') })
       .option('--compression-level <level>', 'Draco compression level of the other attributes, 0-10 (default 7).', { validator: number('compression-level') })
+      .option('--color-codec <codec>', 'RGB colours: heightfield (default: on the patch grids, sharing the rate) or draco.', { validator: ['heightfield', 'draco'] })
+      .option('--color-weight <w>', 'Weight of colour against geometry in the split of the rate (default 1).', { validator: number('color-weight') })
+      .option('--color-bpp <bits>', 'Pins the colour share of the rate, bits per input point.', { validator: number('color-bpp') })
+      .option('--normals <mode>', 'coded (default: the input normals by Draco) or derived (zero bits, from the decoded heights).', { validator: ['coded', 'derived'] })
       .action(async ({ args, options, logger }) => {
         const encoderOptions = {
           bitsPerPoint: options.bpp, bytes: options.bytes, psnr: options.psnr,
@@ -87,6 +91,8 @@ Documentation: docs/gltf_extension.md of the hfdraco project.
           qualityMetric: options.qualityMetric, maxPatches: options.maxPatches, scale: options.scale,
           quantizeNormal: options.quantizeNormal, quantizeTexcoord: options.quantizeTexcoord,
           quantizeGeneric: options.quantizeGeneric, compressionLevel: options.compressionLevel,
+          colorCodec: options.colorCodec, colorWeight: options.colorWeight, colorBpp: options.colorBpp,
+          normals: options.normals,
         };
         for (const key of Object.keys(encoderOptions)) if (encoderOptions[key] === undefined) delete encoderOptions[key];
         // Bad options fail before the input is read.

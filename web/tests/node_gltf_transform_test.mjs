@@ -425,7 +425,21 @@ const gltfTransform = (...cliArgs) => spawnSync(process.execPath, [cli, '--confi
     if (flag === '--bytes') check(a && a.bytes.length <= 3000, `CLI --bytes 3000 wrote ${a && a.bytes.length} bytes`);
     await validate(`CLI hfdraco ${flag} ${value}`, out);
   }
+  // The colour and normals options reach the encoder as hfdraco_gltf's flags do.
+  const extra = [[['--bpp', '3', '--normals', 'derived'], ['-bpp', '3', '-normals', 'derived']],
+                 [['--bpp', '3', '--color-codec', 'draco', '--color-weight', '2'], ['-bpp', '3', '-color_codec', 'draco', '-color_weight', '2']]];
+  for (const [flags, nativeFlags] of extra) {
+    const out = file(`cli_${flags[2].replace(/-/g, '')}.glb`);
+    const r = gltfTransform('hfdraco', file('surface.glb'), out, ...flags);
+    if (!check(r.status === 0, `CLI hfdraco ${flags.join(' ')}: status ${r.status}: ${r.stderr}${r.stdout}`)) continue;
+    const native = file(`native_${flags[2].replace(/-/g, '')}.glb`);
+    run('hfdraco_gltf', 'compress', file('surface.glb'), native, ...nativeFlags);
+    const [a] = streams(out);
+    const [b] = streams(native);
+    check(a && b && sameBytes(a.bytes, b.bytes), `CLI hfdraco ${flags.join(' ')}: stream differs from hfdraco_gltf ${nativeFlags.join(' ')}`);
+  }
   const bad = [[['--bpp', '-1'], /bitsPerPoint expects a rate in \(0, 1000\]/], [['--bpp', '2', '--psnr', '50'], /only one of/],
+               [['--normals', 'estimated'], /normals/],
                [['--bpp', 'abc'], /--bpp expects a number, got "abc"/]];
   for (const [flags, pattern] of bad) {
     const r = gltfTransform('hfdraco', file('surface.glb'), file('never.glb'), ...flags);
