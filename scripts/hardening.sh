@@ -60,6 +60,7 @@ heavy=(
   ProgressTools.BenchPrintsALinePerConfigurationUnlessQuiet
   TilesTest.SameBytesForOneAndTwoThreads
   TilesTest.UnionOfLeavesIsCloseToTheInput
+  TilesBudget.PeakMemoryStaysWithinTheBudget
 )
 skip="^($(IFS='|'; echo "${heavy[*]}"))\$"
 HFDRACO_MODELS_DIR="" ctest --test-dir "$sanitize" --output-on-failure -j"$jobs" -E "$skip" ||

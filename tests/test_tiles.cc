@@ -3,6 +3,8 @@
 // against a one-file encode, thread-count independence, and bad input.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -359,6 +361,34 @@ TEST(TilesBudget, TooSmallABudgetIsRefused) {
   auto missing_value = hftest::RunCommand(Tiles(dir + "/in.ply " + dir + "/out -memory_mb"));
   EXPECT_NE(missing_value.exit_code, 0);
   EXPECT_NE(missing_value.output.find("needs a value"), std::string::npos) << missing_value.output;
+}
+
+// The budget holds: 250,000 points tiled under -memory_mb 64 peak below 64 MiB (resident, the
+// largest of this test's child processes: the tiler is its only one), and the budget's tile
+// cap splits the input into enough leaves.
+TEST(TilesBudget, PeakMemoryStaysWithinTheBudget) {
+  const std::string dir = hftest::TempDir("tiles_peak");
+  WritePly(dir + "/in.ply", hftest::SampleTerrain(1.0, 0.002, 0.05, 12.0).points);
+  const auto run = hftest::RunCommand(Tiles(dir + "/in.ply " + dir + "/out -memory_mb 64 -bpp 2 -scale 1 -quiet"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  struct rusage usage {};
+  ASSERT_EQ(getrusage(RUSAGE_CHILDREN, &usage), 0);
+  const double peak_mib = static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss in KiB
+  RecordProperty("peak_mib", std::to_string(peak_mib));
+  EXPECT_LT(peak_mib, 64.0);
+  EXPECT_GT(peak_mib, 1.0);
+  std::ifstream in(dir + "/out/tileset.json");
+  const Json tileset = Json::parse(in);
+  size_t leaves = 0;
+  std::vector<const Json *> stack = {&tileset["root"]};
+  while (!stack.empty()) {
+    const Json &t = *stack.back();
+    stack.pop_back();
+    if (!t.contains("children") || t["children"].empty()) ++leaves;
+    if (t.contains("children"))
+      for (const Json &c : t["children"]) stack.push_back(&c);
+  }
+  EXPECT_GE(leaves * hfdraco::MaxTilePoints(64, 1), 250000u) << leaves << " leaves";
 }
 
 TEST(TilesBadInput, TruncatedInputLeavesNoTileset) {
