@@ -6,7 +6,7 @@ include(GNUInstallDirs)
 set(HFDRACO_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python)
 set(HFDRACO_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
     "Where cmake --install puts the Python package, relative to the prefix")
-set(sources __init__.py _capi.py)
+set(sources __init__.py _capi.py tiles.py)
 set(outputs)
 foreach(f IN LISTS sources)
   add_custom_command(

@@ -2,6 +2,8 @@
 // height-field-coded glTF point clouds, streamed within a memory budget (docs/tiles.md).
 //   hfdraco_tiles IN OUT_DIR [-bpp X] [-memory_mb N] [-tile_points N] [-margin D]
 //                 [-scale S|auto] [-seams own|overlap] [-threads N] [-write_union OUT.ply] [-quiet]
+//   hfdraco_tiles -phase split IN OUT_DIR [flags]   (then -phase encode OUT_DIR -node N for
+//   every node, then -phase write OUT_DIR; -phase abort OUT_DIR cleans up a failed run)
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -44,7 +46,15 @@ void PrintUsage(FILE *to) {
       "  -write_union P    after tiling, decode every leaf and write their union to P (.ply),\n"
       "                    in the input's re-centred frame (for hfdraco_metrics IN P)\n"
       "  -quiet            no progress lines\n"
-      "  -help             this text\n",
+      "  -help             this text\n"
+      "Phases (what python3 -m hfdraco.tiles runs on Dask; OUT_DIR shared by all):\n"
+      "  hfdraco_tiles -phase split IN OUT_DIR [flags]  passes 1-3: spill files and plan\n"
+      "              in OUT_DIR/.work; prints the number of nodes (encode jobs)\n"
+      "  hfdraco_tiles -phase encode OUT_DIR -node N   one node's tile (any order, may be\n"
+      "              repeated: the same bytes)\n"
+      "  hfdraco_tiles -phase write OUT_DIR            tileset.json, removes .work\n"
+      "  hfdraco_tiles -phase abort OUT_DIR            removes .work, tiles, tileset.json\n"
+      "  The three phases give the same bytes as one run with the same flags.\n",
       static_cast<int>(hfdraco::kEncoderBytesPerPoint), 1.25,
       static_cast<unsigned long long>(hfdraco::MaxTilePoints(2048, 1)),
       static_cast<unsigned long long>(hfdraco::kDefaultTilePoints));
@@ -61,6 +71,8 @@ int main(int argc, char **argv) {
   hfdraco::TilerOptions options;
   std::string union_path;
   bool quiet = false;
+  std::string phase;
+  int node = -1;
   std::vector<std::string> positional;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -121,12 +133,60 @@ int main(int argc, char **argv) {
         }
       } else if (arg == "-write_union") {
         union_path = value;
+      } else if (arg == "-phase") {
+        if (value != "split" && value != "encode" && value != "write" && value != "abort") {
+          return Fail("-phase must be split, encode, write or abort, got '" + value + "'");
+        }
+        phase = value;
+      } else if (arg == "-node") {
+        if (!hftools::ParseInt(value, &integer) || integer < 0) {
+          return Fail("-node must be an integer >= 0, got '" + value + "'");
+        }
+        node = integer;
       } else {
         return Fail("unknown flag " + arg + " (see -help)");
       }
       continue;
     }
     positional.push_back(arg);
+  }
+  if (node >= 0 && phase != "encode") return Fail("-node is for -phase encode only");
+  if (phase == "encode" || phase == "write" || phase == "abort") {
+    if (positional.size() != 1) {
+      return Fail("-phase " + phase + " takes the output folder only (see -help)");
+    }
+    const std::string &out_dir = positional[0];
+    if (phase == "abort") {
+      hfdraco::AbandonTilerRun(out_dir);
+      return 0;
+    }
+    if (phase == "encode") {
+      if (node < 0) return Fail("-phase encode needs -node N");
+      auto tile = hfdraco::RunTilerEncode(out_dir, node);
+      if (!tile.ok()) return Fail(tile.status().error_msg_string());
+      const hfdraco::TileReport &t = tile.value();
+      if (!quiet) {
+        std::fprintf(stderr, "node %d level %d %s, %llu points -> %llu bytes, error %g%s\n", node,
+                     t.level, t.leaf ? "leaf" : "internal",
+                     static_cast<unsigned long long>(t.input_points),
+                     static_cast<unsigned long long>(t.glb_bytes), t.measured_error,
+                     t.kd_tree ? " (kd-tree: too few points for a height field)" : "");
+      }
+      return 0;
+    }
+    auto written = hfdraco::RunTilerWrite(out_dir);
+    if (!written.ok()) return Fail(written.status().error_msg_string());
+    const hfdraco::TilerReport &report = written.value();
+    std::printf(
+        "%llu points -> %zu tiles (%zu leaves, %d levels) in %s/tileset.json\n"
+        "bytes: %llu (leaves %llu), %.4f bits per input point (leaves %.4f)\n"
+        "origin (root transform): %.17g %.17g %.17g\n",
+        static_cast<unsigned long long>(report.points), report.tiles.size(), report.leaves,
+        report.depth, out_dir.c_str(), static_cast<unsigned long long>(report.total_glb_bytes),
+        static_cast<unsigned long long>(report.leaf_glb_bytes),
+        8.0 * report.total_glb_bytes / report.points, 8.0 * report.leaf_glb_bytes / report.points,
+        report.origin[0], report.origin[1], report.origin[2]);
+    return 0;
   }
   if (positional.size() != 2) {
     PrintUsage(stderr);
@@ -138,6 +198,15 @@ int main(int argc, char **argv) {
   options.output_dir = positional[1];
   if (!quiet) {
     options.log = [](const std::string &line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  }
+  if (phase == "split") {
+    if (!union_path.empty()) return Fail("-write_union is for a whole run, not -phase split");
+    auto split = hfdraco::RunTilerSplit(options);
+    if (!split.ok()) return Fail(split.status().error_msg_string());
+    auto nodes = hfdraco::TilerPlanNodes(options.output_dir);
+    if (!nodes.ok()) return Fail(nodes.status().error_msg_string());
+    std::printf("nodes: %d\n", nodes.value());
+    return 0;
   }
   auto result = hfdraco::RunTiler(options);
   if (!result.ok()) return Fail(result.status().error_msg_string());

@@ -16,7 +16,7 @@ set(environment
   "HFDRACO_BIN_DIR=${CMAKE_BINARY_DIR}/bin"
   "HFDRACO_MODELS_DIR=${PROJECT_SOURCE_DIR}/../shared/models"
   "HFDRACO_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
-foreach(name encode decode bad_input metrics example)
+foreach(name encode decode bad_input metrics example tiles_dask)
   add_test(NAME Python.${name}
            COMMAND ${HFDRACO_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/run_pytest.py
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py

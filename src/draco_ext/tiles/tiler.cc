@@ -12,6 +12,8 @@
 #include <sstream>
 #include <thread>
 
+#include <unistd.h>
+
 #include "draco/attributes/geometry_attribute.h"
 #include "draco_ext/geometry_io.h"
 #include "draco_ext/gltf_compress.h"
@@ -157,36 +159,110 @@ struct NodeResult {
   std::array<double, 3> min{}, max{};  // of the decoded content
 };
 
-struct Job {
-  const TilerOptions *options = nullptr;
-  const Octree *tree = nullptr;
-  const TileStore *store = nullptr;
+// What the split leaves for the encodes and the write (OUT_DIR/.work/plan.json): the octree's
+// shape, the spill files' record counts, and the options of the tile encodes.
+struct PlanNode {
+  int level = 0;
+  bool leaf = true;
+  std::array<int, 8> children{{-1, -1, -1, -1, -1, -1, -1, -1}};
+  uint64_t records = 0;  // in the node's spill file
+};
+
+struct TilePlan {
+  double bits_per_point = 2;
+  double sampling_scale = 0;
+  SeamMode seams = SeamMode::kOverlap;
   bool colour = false;
+  std::vector<PlanNode> nodes;
+  TilerReport report;  // the split's part: points, origin, tile_points, margin, octree figures
+};
+
+std::string WorkDir(const std::string &out_dir) { return out_dir + "/.work"; }
+std::string TilesDir(const std::string &out_dir) { return out_dir + "/tiles"; }
+std::string PlanPath(const std::string &out_dir) { return WorkDir(out_dir) + "/plan.json"; }
+std::string ResultPath(const std::string &out_dir, int node) {
+  return WorkDir(out_dir) + "/result_" + std::to_string(node) + ".json";
+}
+// The spill file TileStore writes for `node` (tile_store.cc, "node_<N>.bin").
+std::string SpillPath(const std::string &out_dir, size_t node) {
+  return WorkDir(out_dir) + "/node_" + std::to_string(node) + ".bin";
+}
+
+// Reads the spill files a TileStore wrote (and flushed), by the counts of the plan, from any
+// process that sees OUT_DIR.
+class SpillReader {
+ public:
+  SpillReader(const std::string &out_dir, const TilePlan &plan) : out_dir_(out_dir), plan_(plan) {}
+
+  draco::Status ForEachChunk(size_t node, size_t max_records,
+                             const std::function<void(const SpillRecord *, size_t)> &visit) const {
+    const uint64_t count = plan_.nodes[node].records;
+    if (count == 0) return draco::OkStatus();
+    const std::string path = SpillPath(out_dir_, node);
+    FILE *f = std::fopen(path.c_str(), "rb");
+    if (f == nullptr) {
+      return draco::Status(draco::Status::IO_ERROR, "cannot read the spill file '" + path + "'");
+    }
+    std::vector<SpillRecord> chunk(
+        std::max<size_t>(1, static_cast<size_t>(std::min<uint64_t>(max_records, count))));
+    uint64_t left = count;
+    while (left > 0) {
+      const size_t want = static_cast<size_t>(std::min<uint64_t>(left, chunk.size()));
+      const size_t got = std::fread(chunk.data(), sizeof(SpillRecord), want, f);
+      if (got != want) {
+        std::fclose(f);
+        return draco::Status(draco::Status::IO_ERROR,
+                             "the spill file '" + path + "' is shorter than written");
+      }
+      visit(chunk.data(), got);
+      left -= got;
+    }
+    std::fclose(f);
+    return draco::OkStatus();
+  }
+
+  draco::StatusOr<std::vector<SpillRecord>> Load(size_t node) const {
+    std::vector<SpillRecord> all;
+    all.reserve(static_cast<size_t>(plan_.nodes[node].records));
+    DRACO_RETURN_IF_ERROR(ForEachChunk(node, 1 << 16, [&all](const SpillRecord *r, size_t n) {
+      all.insert(all.end(), r, r + n);
+    }));
+    return all;
+  }
+
+ private:
+  std::string out_dir_;
+  const TilePlan &plan_;
+};
+
+struct Job {
+  const TilePlan *plan = nullptr;
+  const SpillReader *store = nullptr;
   std::string tiles_dir;
 };
 
 // Leaves under `node` (itself if a leaf).
-void SubtreeLeaves(const Octree &tree, int node, std::vector<int> *out) {
-  const OctreeNode &n = tree.nodes()[node];
+void SubtreeLeaves(const std::vector<PlanNode> &nodes, int node, std::vector<int> *out) {
+  const PlanNode &n = nodes[node];
   if (n.leaf) {
     out->push_back(node);
     return;
   }
   for (int child : n.children) {
-    if (child >= 0) SubtreeLeaves(tree, child, out);
+    if (child >= 0) SubtreeLeaves(nodes, child, out);
   }
 }
 
 draco::Status RunTileJob(const Job &job, int node, NodeResult *result) {
-  const OctreeNode &n = job.tree->nodes()[node];
+  const PlanNode &n = job.plan->nodes[node];
   TileReport &report = result->report;
   report.node = node;
   report.level = n.level;
   report.leaf = n.leaf;
   DRACO_ASSIGN_OR_RETURN(const std::vector<SpillRecord> records, job.store->Load(node));
-  const bool with_margin = n.leaf && job.options->seams == SeamMode::kOverlap;
+  const bool with_margin = n.leaf && job.plan->seams == SeamMode::kOverlap;
   for (const SpillRecord &r : records) report.margin_points += r.flags != 0 ? 1 : 0;
-  std::unique_ptr<draco::PointCloud> cloud = MakeTileCloud(records, with_margin, job.colour);
+  std::unique_ptr<draco::PointCloud> cloud = MakeTileCloud(records, with_margin, job.plan->colour);
   report.input_points = cloud->num_points();
   if (cloud->num_points() == 0) return draco::OkStatus();  // no content (children only)
 
@@ -199,11 +275,11 @@ draco::Status RunTileJob(const Job &job, int node, NodeResult *result) {
   const bool few_points = cloud->num_points() < kMinHeightFieldPoints;
   compress.method = few_points ? GltfPointCloudMethod::kKdTree : GltfPointCloudMethod::kHeightField;
   compress.stock.position_quantization_bits = 16;
-  compress.heightfield.bits_per_point = job.options->bits_per_point;
-  compress.heightfield.sampling_scale = job.options->sampling_scale;
+  compress.heightfield.bits_per_point = job.plan->bits_per_point;
+  compress.heightfield.sampling_scale = job.plan->sampling_scale;
   {
-    const double tile_bytes = job.options->bits_per_point * cloud->num_points() / 8.0;
-    const double overhead = kGlbOverheadBytes + (job.colour ? kGlbColourOverheadBytes : 0);
+    const double tile_bytes = job.plan->bits_per_point * cloud->num_points() / 8.0;
+    const double overhead = kGlbOverheadBytes + (job.plan->colour ? kGlbColourOverheadBytes : 0);
     compress.heightfield.target_bytes =
         static_cast<int64_t>(std::max(tile_bytes - overhead, tile_bytes / 2) + 0.5);
     if (compress.heightfield.target_bytes < 1) compress.heightfield.target_bytes = 1;
@@ -262,7 +338,7 @@ draco::Status RunTileJob(const Job &job, int node, NodeResult *result) {
   } else {
     // What a viewer loses by stopping here: the subtree's points against this content.
     std::vector<int> leaves;
-    SubtreeLeaves(*job.tree, node, &leaves);
+    SubtreeLeaves(job.plan->nodes, node, &leaves);
     double sum = 0;
     uint64_t count = 0;
     for (int leaf : leaves) {
@@ -282,24 +358,192 @@ draco::Status RunTileJob(const Job &job, int node, NodeResult *result) {
   return draco::OkStatus();
 }
 
-// Removes the work folder always, and on failure everything this run wrote.
+// Removes the work folder (unless it is kept for the next phase), and on failure everything
+// this run wrote.
 class OutputGuard {
  public:
   explicit OutputGuard(const std::string &out_dir) : out_dir_(out_dir) {}
   ~OutputGuard() {
+    if (state_ == State::kKept) return;
     std::error_code ec;
-    fs::remove_all(out_dir_ + "/.work", ec);
-    if (!committed_) {
+    fs::remove_all(WorkDir(out_dir_), ec);
+    if (state_ == State::kFailed) {
       fs::remove(out_dir_ + "/tileset.json.tmp", ec);
-      fs::remove_all(out_dir_ + "/tiles", ec);
+      fs::remove_all(TilesDir(out_dir_), ec);
     }
   }
-  void Commit() { committed_ = true; }
+  void Commit() { state_ = State::kCommitted; }
+  void KeepForNextPhase() { state_ = State::kKept; }
 
  private:
+  enum class State { kFailed, kKept, kCommitted };
   std::string out_dir_;
-  bool committed_ = false;
+  State state_ = State::kFailed;
 };
+
+// Small JSON files of the phases, written to a temporary name (of this process: a retried job
+// may run while the first is still alive) and renamed.
+draco::Status WriteJsonAtomically(const nlohmann::json &json, const std::string &path) {
+  const std::string tmp = path + ".tmp" + std::to_string(static_cast<long long>(getpid()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << json.dump() << "\n";
+    out.close();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      return draco::Status(draco::Status::IO_ERROR, "cannot write '" + tmp + "' (disk full?)");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    return draco::Status(draco::Status::IO_ERROR, "cannot rename '" + tmp + "' to '" + path + "'");
+  }
+  return draco::OkStatus();
+}
+
+draco::StatusOr<nlohmann::json> ReadJson(const std::string &path, const std::string &what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return draco::Status(draco::Status::IO_ERROR, "cannot read " + what + " '" + path + "'");
+  nlohmann::json json = nlohmann::json::parse(in, nullptr, false);
+  if (json.is_discarded() || !json.is_object()) {
+    return draco::Status(draco::Status::IO_ERROR, what + " '" + path + "' is not valid JSON");
+  }
+  return json;
+}
+
+nlohmann::json PlanToJson(const TilePlan &plan) {
+  const TilerReport &r = plan.report;
+  nlohmann::json json;
+  json["format"] = "hfdraco_tiles plan 1";
+  json["bits_per_point"] = plan.bits_per_point;
+  json["sampling_scale"] = plan.sampling_scale;
+  json["seams"] = plan.seams == SeamMode::kOwn ? "own" : "overlap";
+  json["colour"] = plan.colour;
+  json["points"] = r.points;
+  json["input"] = r.input_description;
+  json["origin"] = {r.origin[0], r.origin[1], r.origin[2]};
+  json["tile_points"] = r.tile_points;
+  json["margin"] = r.margin;
+  json["mean_spacing"] = r.mean_spacing;
+  json["grid_level"] = r.grid_level;
+  json["depth"] = r.depth;
+  json["leaves"] = r.leaves;
+  json["seconds_read"] = r.seconds_read;
+  nlohmann::json nodes = nlohmann::json::array();
+  for (const PlanNode &n : plan.nodes) {
+    nodes.push_back({{"level", n.level}, {"leaf", n.leaf}, {"records", n.records},
+                     {"children", n.children}});
+  }
+  json["nodes"] = std::move(nodes);
+  return json;
+}
+
+draco::StatusOr<TilePlan> LoadPlan(const std::string &out_dir) {
+  const std::string path = PlanPath(out_dir);
+  DRACO_ASSIGN_OR_RETURN(const nlohmann::json json,
+                         ReadJson(path, "the tiler's plan (is OUT_DIR split? hfdraco_tiles "
+                                        "-phase split IN OUT_DIR)"));
+  TilePlan plan;
+  try {
+    if (json.at("format").get<std::string>() != "hfdraco_tiles plan 1") {
+      return draco::Status(draco::Status::IO_ERROR, "'" + path + "' is not a plan of this version");
+    }
+    plan.bits_per_point = json.at("bits_per_point").get<double>();
+    plan.sampling_scale = json.at("sampling_scale").get<double>();
+    plan.seams = json.at("seams").get<std::string>() == "own" ? SeamMode::kOwn : SeamMode::kOverlap;
+    plan.colour = json.at("colour").get<bool>();
+    TilerReport &r = plan.report;
+    r.points = json.at("points").get<uint64_t>();
+    r.input_description = json.at("input").get<std::string>();
+    for (int c = 0; c < 3; ++c) r.origin[c] = json.at("origin").at(c).get<double>();
+    r.tile_points = json.at("tile_points").get<uint64_t>();
+    r.margin = json.at("margin").get<double>();
+    r.mean_spacing = json.at("mean_spacing").get<double>();
+    r.grid_level = json.at("grid_level").get<int>();
+    r.depth = json.at("depth").get<int>();
+    r.leaves = json.at("leaves").get<size_t>();
+    r.seconds_read = json.at("seconds_read").get<double>();
+    const nlohmann::json &nodes = json.at("nodes");
+    for (const nlohmann::json &node : nodes) {
+      PlanNode n;
+      n.level = node.at("level").get<int>();
+      n.leaf = node.at("leaf").get<bool>();
+      n.records = node.at("records").get<uint64_t>();
+      n.children = node.at("children").get<std::array<int, 8>>();
+      plan.nodes.push_back(n);
+    }
+    // Children follow their parents (depth-first order), which the write relies on.
+    for (size_t k = 0; k < plan.nodes.size(); ++k) {
+      for (int child : plan.nodes[k].children) {
+        if (child >= 0 && (child <= static_cast<int>(k) ||
+                           child >= static_cast<int>(plan.nodes.size()))) {
+          return draco::Status(draco::Status::IO_ERROR, "'" + path + "' has a bad octree");
+        }
+      }
+    }
+  } catch (const nlohmann::json::exception &error) {
+    return draco::Status(draco::Status::IO_ERROR,
+                         "'" + path + "' is not a plan: " + std::string(error.what()));
+  }
+  if (plan.nodes.empty()) return draco::Status(draco::Status::IO_ERROR, "'" + path + "' has no nodes");
+  return plan;
+}
+
+nlohmann::json ResultToJson(const NodeResult &result) {
+  const TileReport &t = result.report;
+  nlohmann::json json;
+  json["node"] = t.node;
+  json["level"] = t.level;
+  json["leaf"] = t.leaf;
+  json["input_points"] = t.input_points;
+  json["margin_points"] = t.margin_points;
+  json["decoded_points"] = t.decoded_points;
+  json["glb_bytes"] = t.glb_bytes;
+  json["stream_bytes"] = t.stream_bytes;
+  json["kd_tree"] = t.kd_tree;
+  json["measured_error"] = t.measured_error;
+  json["has_content"] = result.has_content;
+  json["min"] = result.min;
+  json["max"] = result.max;
+  return json;
+}
+
+draco::StatusOr<NodeResult> LoadResult(const std::string &out_dir, int node) {
+  const std::string path = ResultPath(out_dir, node);
+  if (!fs::exists(path)) {
+    return draco::Status(draco::Status::IO_ERROR, "tile " + std::to_string(node) +
+                                                      " has no result (its encode did not "
+                                                      "finish): '" + path + "' is missing");
+  }
+  DRACO_ASSIGN_OR_RETURN(const nlohmann::json json, ReadJson(path, "the tile result"));
+  NodeResult result;
+  try {
+    TileReport &t = result.report;
+    t.node = json.at("node").get<int>();
+    t.level = json.at("level").get<int>();
+    t.leaf = json.at("leaf").get<bool>();
+    t.input_points = json.at("input_points").get<uint64_t>();
+    t.margin_points = json.at("margin_points").get<uint64_t>();
+    t.decoded_points = json.at("decoded_points").get<uint64_t>();
+    t.glb_bytes = json.at("glb_bytes").get<uint64_t>();
+    t.stream_bytes = json.at("stream_bytes").get<uint64_t>();
+    t.kd_tree = json.at("kd_tree").get<bool>();
+    t.measured_error = json.at("measured_error").get<double>();
+    result.has_content = json.at("has_content").get<bool>();
+    result.min = json.at("min").get<std::array<double, 3>>();
+    result.max = json.at("max").get<std::array<double, 3>>();
+  } catch (const nlohmann::json::exception &error) {
+    return draco::Status(draco::Status::IO_ERROR,
+                         "'" + path + "' is not a tile result: " + std::string(error.what()));
+  }
+  if (result.report.node != node) {
+    return draco::Status(draco::Status::IO_ERROR, "'" + path + "' is another tile's result");
+  }
+  return result;
+}
 
 // Mean spacing of a surface sample from its grid counts: occupied area over points, at the
 // finest level where an occupied cell holds 16 points or more on average.
@@ -339,8 +583,13 @@ uint64_t MaxTilePoints(int memory_mb, int threads) {
   return static_cast<uint64_t>(per_job / (kEncoderBytesPerPoint * kMarginAllowance));
 }
 
-draco::StatusOr<TilerReport> RunTiler(const TilerOptions &options) {
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+// Passes 1-3 (RunTilerSplit): the spill files in OUT_DIR/.work and the plan. `guard` is made
+// once the output folder is claimed (an earlier tileset.json removed).
+draco::StatusOr<TilePlan> SplitInput(const TilerOptions &options,
+                                     std::chrono::steady_clock::time_point start,
+                                     std::unique_ptr<OutputGuard> *guard) {
   auto log = [&options](const std::string &line) {
     if (options.log) options.log(line);
   };
@@ -395,8 +644,8 @@ draco::StatusOr<TilerReport> RunTiler(const TilerOptions &options) {
   }
   const std::string tileset_path = options.output_dir + "/tileset.json";
   fs::remove(tileset_path, ec);
-  OutputGuard guard(options.output_dir);
-  const std::string tiles_dir = options.output_dir + "/tiles";
+  *guard = std::make_unique<OutputGuard>(options.output_dir);
+  const std::string tiles_dir = TilesDir(options.output_dir);
   fs::remove_all(tiles_dir, ec);
   fs::create_directories(tiles_dir, ec);
   if (!fs::is_directory(tiles_dir)) {
@@ -457,7 +706,7 @@ draco::StatusOr<TilerReport> RunTiler(const TilerOptions &options) {
   }
 
   // Pass 3: spill files.
-  DRACO_ASSIGN_OR_RETURN(TileStore store, TileStore::Create(options.output_dir + "/.work",
+  DRACO_ASSIGN_OR_RETURN(TileStore store, TileStore::Create(WorkDir(options.output_dir),
                                                             tree.nodes().size(), budget / 16));
   DRACO_RETURN_IF_ERROR(stream->Rewind());
   {
@@ -495,61 +744,39 @@ draco::StatusOr<TilerReport> RunTiler(const TilerOptions &options) {
     }
   }
   DRACO_RETURN_IF_ERROR(store.Flush());
-  const bool colour = stream->has_color();
+  TilePlan plan;
+  plan.bits_per_point = options.bits_per_point;
+  plan.sampling_scale = options.sampling_scale;
+  plan.seams = options.seams;
+  plan.colour = stream->has_color();
   stream.reset();
-  report.seconds_read = Seconds(start);
-
-  // Encode: one job per node with points.
-  const auto encode_start = std::chrono::steady_clock::now();
-  const size_t nodes = tree.nodes().size();
-  std::vector<NodeResult> results(nodes);
-  std::vector<draco::Status> statuses(nodes, draco::OkStatus());
-  Job job;
-  job.options = &options;
-  job.tree = &tree;
-  job.store = &store;
-  job.colour = colour;
-  job.tiles_dir = tiles_dir;
-  std::atomic<size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::atomic<size_t> done{0};
-  std::mutex log_mutex;
-  auto worker = [&]() {
-    for (;;) {
-      const size_t node = next.fetch_add(1);
-      if (node >= nodes || failed.load()) return;
-      statuses[node] = RunTileJob(job, static_cast<int>(node), &results[node]);
-      if (!statuses[node].ok()) failed.store(true);
-      const size_t finished = done.fetch_add(1) + 1;
-      if (options.log) {
-        std::lock_guard<std::mutex> lock(log_mutex);
-        const TileReport &t = results[node].report;
-        std::ostringstream line;
-        line << "tile " << finished << "/" << nodes << ": node " << node << " level " << t.level
-             << (t.leaf ? " leaf, " : " internal, ") << t.input_points << " points -> "
-             << t.glb_bytes << " bytes, error " << t.measured_error;
-        if (t.kd_tree) line << " (kd-tree: too few points for a height field)";
-        options.log(line.str());
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min<int>(options.threads, static_cast<int>(nodes)); ++t) {
-    pool.emplace_back(worker);
+  for (size_t k = 0; k < tree.nodes().size(); ++k) {
+    const OctreeNode &n = tree.nodes()[k];
+    PlanNode node;
+    node.level = n.level;
+    node.leaf = n.leaf;
+    node.children = n.children;
+    node.records = store.records(k);
+    plan.nodes.push_back(node);
   }
-  worker();
-  for (std::thread &t : pool) t.join();
-  for (const draco::Status &status : statuses) DRACO_RETURN_IF_ERROR(status);
-  report.seconds_encode = Seconds(encode_start);
-  store.Remove();
+  report.seconds_read = Seconds(start);
+  plan.report = report;
+  return plan;
+}
 
+
+// The write (RunTilerWrite): boxes and errors from the node results, tileset.json.
+draco::StatusOr<TilerReport> WriteTileset(const TilePlan &plan, std::vector<NodeResult> *results,
+                                          const std::string &out_dir) {
+  TilerReport report = plan.report;
+  const size_t nodes = plan.nodes.size();
   // Boxes and errors, children before parents (children have larger indices).
   TilesetDescription tileset;
   tileset.tiles.resize(nodes);
   std::vector<bool> has_box(nodes, false);
   for (size_t k = nodes; k-- > 0;) {
-    const OctreeNode &n = tree.nodes()[k];
-    const NodeResult &r = results[k];
+    const PlanNode &n = plan.nodes[k];
+    const NodeResult &r = (*results)[k];
     TilesetTile &tile = tileset.tiles[k];
     double error = r.report.measured_error;
     if (r.has_content) {
@@ -570,19 +797,137 @@ draco::StatusOr<TilerReport> RunTiler(const TilerOptions &options) {
       error = std::max(error, c.geometric_error);
     }
     tile.geometric_error = error;
-    results[k].report.geometric_error = error;
+    (*results)[k].report.geometric_error = error;
   }
   for (int c = 0; c < 3; ++c) tileset.origin[c] = report.origin[c];
-  for (const NodeResult &r : results) {
+  for (const NodeResult &r : *results) {
     report.tiles.push_back(r.report);
     report.total_glb_bytes += r.report.glb_bytes;
     if (r.report.leaf) report.leaf_glb_bytes += r.report.glb_bytes;
   }
   if (!has_box[0]) return draco::Status(draco::Status::DRACO_ERROR, "no tile has points");
-  DRACO_RETURN_IF_ERROR(WriteTilesetAtomically(tileset, tileset_path));
+  DRACO_RETURN_IF_ERROR(WriteTilesetAtomically(tileset, out_dir + "/tileset.json"));
+  return report;
+}
+
+std::string TileLogLine(size_t finished, size_t nodes, int node, const TileReport &t) {
+  std::ostringstream line;
+  line << "tile " << finished << "/" << nodes << ": node " << node << " level " << t.level
+       << (t.leaf ? " leaf, " : " internal, ") << t.input_points << " points -> " << t.glb_bytes
+       << " bytes, error " << t.measured_error;
+  if (t.kd_tree) line << " (kd-tree: too few points for a height field)";
+  return line.str();
+}
+
+}  // namespace
+
+draco::StatusOr<TilerReport> RunTiler(const TilerOptions &options) {
+  const auto start = std::chrono::steady_clock::now();
+  std::unique_ptr<OutputGuard> guard;
+  DRACO_ASSIGN_OR_RETURN(const TilePlan plan, SplitInput(options, start, &guard));
+
+  // Encode: one job per node with points.
+  const auto encode_start = std::chrono::steady_clock::now();
+  const size_t nodes = plan.nodes.size();
+  std::vector<NodeResult> results(nodes);
+  std::vector<draco::Status> statuses(nodes, draco::OkStatus());
+  const SpillReader store(options.output_dir, plan);
+  Job job;
+  job.plan = &plan;
+  job.store = &store;
+  job.tiles_dir = TilesDir(options.output_dir);
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::atomic<size_t> done{0};
+  std::mutex log_mutex;
+  auto worker = [&]() {
+    for (;;) {
+      const size_t node = next.fetch_add(1);
+      if (node >= nodes || failed.load()) return;
+      statuses[node] = RunTileJob(job, static_cast<int>(node), &results[node]);
+      if (!statuses[node].ok()) failed.store(true);
+      const size_t finished = done.fetch_add(1) + 1;
+      if (options.log) {
+        std::lock_guard<std::mutex> lock(log_mutex);
+        options.log(TileLogLine(finished, nodes, static_cast<int>(node), results[node].report));
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min<int>(options.threads, static_cast<int>(nodes)); ++t) {
+    pool.emplace_back(worker);
+  }
+  worker();
+  for (std::thread &t : pool) t.join();
+  for (const draco::Status &status : statuses) DRACO_RETURN_IF_ERROR(status);
+  const double seconds_encode = Seconds(encode_start);
+  std::error_code ec;
+  fs::remove_all(WorkDir(options.output_dir), ec);  // the spill files, before the write
+
+  DRACO_ASSIGN_OR_RETURN(TilerReport report, WriteTileset(plan, &results, options.output_dir));
+  guard->Commit();
+  report.seconds_encode = seconds_encode;
+  report.seconds_total = Seconds(start);
+  return report;
+}
+
+draco::StatusOr<TilerReport> RunTilerSplit(const TilerOptions &options) {
+  const auto start = std::chrono::steady_clock::now();
+  std::unique_ptr<OutputGuard> guard;
+  DRACO_ASSIGN_OR_RETURN(const TilePlan plan, SplitInput(options, start, &guard));
+  DRACO_RETURN_IF_ERROR(WriteJsonAtomically(PlanToJson(plan), PlanPath(options.output_dir)));
+  guard->KeepForNextPhase();
+  TilerReport report = plan.report;
+  report.seconds_total = Seconds(start);
+  return report;
+}
+
+draco::StatusOr<int> TilerPlanNodes(const std::string &output_dir) {
+  DRACO_ASSIGN_OR_RETURN(const TilePlan plan, LoadPlan(output_dir));
+  return static_cast<int>(plan.nodes.size());
+}
+
+draco::StatusOr<TileReport> RunTilerEncode(const std::string &output_dir, int node) {
+  DRACO_ASSIGN_OR_RETURN(const TilePlan plan, LoadPlan(output_dir));
+  if (node < 0 || node >= static_cast<int>(plan.nodes.size())) {
+    return Invalid("-node must be from 0 to " + std::to_string(plan.nodes.size() - 1) + ", got " +
+                   std::to_string(node));
+  }
+  const SpillReader store(output_dir, plan);
+  Job job;
+  job.plan = &plan;
+  job.store = &store;
+  job.tiles_dir = TilesDir(output_dir);
+  NodeResult result;
+  DRACO_RETURN_IF_ERROR(RunTileJob(job, node, &result));
+  DRACO_RETURN_IF_ERROR(WriteJsonAtomically(ResultToJson(result), ResultPath(output_dir, node)));
+  return result.report;
+}
+
+draco::StatusOr<TilerReport> RunTilerWrite(const std::string &output_dir) {
+  const auto start = std::chrono::steady_clock::now();
+  // A missing or damaged plan leaves the folder as it is (it may not be a tiler's output).
+  DRACO_ASSIGN_OR_RETURN(const TilePlan plan, LoadPlan(output_dir));
+  OutputGuard guard(output_dir);
+  std::vector<NodeResult> results;
+  for (size_t k = 0; k < plan.nodes.size(); ++k) {
+    DRACO_ASSIGN_OR_RETURN(NodeResult result, LoadResult(output_dir, static_cast<int>(k)));
+    results.push_back(std::move(result));
+  }
+  std::error_code ec;
+  fs::remove_all(WorkDir(output_dir), ec);
+  DRACO_ASSIGN_OR_RETURN(TilerReport report, WriteTileset(plan, &results, output_dir));
   guard.Commit();
   report.seconds_total = Seconds(start);
   return report;
+}
+
+void AbandonTilerRun(const std::string &output_dir) {
+  std::error_code ec;
+  fs::remove_all(WorkDir(output_dir), ec);
+  fs::remove_all(TilesDir(output_dir), ec);
+  fs::remove(output_dir + "/tileset.json.tmp", ec);
+  fs::remove(output_dir + "/tileset.json", ec);
 }
 
 draco::StatusOr<std::unique_ptr<draco::PointCloud>> DecodeTilesetLeaves(

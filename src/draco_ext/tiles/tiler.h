@@ -92,7 +92,29 @@ struct TilerReport {
 
 // Runs the whole job. On any error: a message, no tileset.json (a previous one in the folder
 // is removed first), no .work folder, no tiles folder.
+// It is RunTilerSplit, RunTilerEncode for every node (on `threads` threads), RunTilerWrite,
+// with the plan and the node results held in memory instead of files: the same bytes.
 draco::StatusOr<TilerReport> RunTiler(const TilerOptions &options);
+
+// The phases of RunTiler, callable separately (hfdraco_tiles -phase; the Dask runner
+// python/hfdraco/tiles.py runs the encodes on other processes or machines that share OUT_DIR).
+//
+// Split: passes 1-3. Leaves OUT_DIR/.work with the spill files and plan.json (the octree, the
+// origin, the options the encodes need), and an empty OUT_DIR/tiles; removes an earlier
+// tileset.json. The report has no tiles yet. On failure nothing of the run is left.
+draco::StatusOr<TilerReport> RunTilerSplit(const TilerOptions &options);
+// The number of octree nodes (= encode jobs, 0 .. n-1) of a split OUT_DIR.
+draco::StatusOr<int> TilerPlanNodes(const std::string &output_dir);
+// Encode: one node's job, OUT_DIR/tiles/<node>.glb and OUT_DIR/.work/result_<node>.json (its
+// report, box and error; written last, by a rename). Deterministic, so it may be run again
+// (a retried job writes the same bytes). On failure the run is not cleaned up: the caller
+// calls AbandonTilerRun.
+draco::StatusOr<TileReport> RunTilerEncode(const std::string &output_dir, int node);
+// Write: tileset.json from the plan and every node's result, atomically; removes .work.
+// On failure (a node without a result, ...): no tileset.json, no tiles, no .work.
+draco::StatusOr<TilerReport> RunTilerWrite(const std::string &output_dir);
+// Removes what a failed split/encode/write sequence left: .work, tiles, tileset.json(.tmp).
+void AbandonTilerRun(const std::string &output_dir);
 
 // The points of the leaves of a tileset written by RunTiler, in the tiles' local z-up frame
 // (the input's re-centred frame), leaves in tileset order: what a viewer shows at full detail;
