@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Seed corpora for the fuzz targets, made from files the encoders write (nothing binary is
-# committed): small generated surfaces and a cube mesh, coded with the height-field method
+# committed but testdata/colour_v1.drc, an older encoder's file): small generated surfaces and a cube mesh, coded with the height-field method
 # (several flag sets) and Draco's methods, wrapped and compressed as glTF, then split by
 # hfdraco_fuzz_seeds into inputs for every target. A few KB per file.
 # Usage: scripts/fuzz_seeds.sh BIN_DIR OUT_DIR
@@ -71,6 +71,8 @@ quiet "$enc" -i "$work/s1000.ply" -o "$work/seq1000.drc" -method sequential -cl 
 quiet "$enc" -i "$work/s300.ply" -o "$work/seq300_raw.drc" -method sequential -qp 0
 quiet "$enc" -i "$work/cube.obj" -o "$work/cube_eb.drc" -method edgebreaker
 quiet "$enc" -i "$work/cube.obj" -o "$work/cube_seq.drc" -method sequential
+# A colour section of syntax version 1 (one stream of all planes), which decoders still read.
+cp "$(dirname "$0")/../testdata/colour_v1.drc" "$work/hf_colour_v1.drc"
 quiet "$bin/hfdraco_fuzz_seeds" "$out" "$work"/*.drc
 
 gltf="$bin/hfdraco_gltf"

@@ -1,6 +1,8 @@
 // Colours coded on the patch grids (issue 17): the layer's colour coder, the colour header's
 // syntax, and the whole path through hfdraco::EncodeHeightField and DecodeBuffer.
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -53,7 +55,7 @@ TEST(ColourSyntax, HeaderRoundTripsAndIsChecked) {
   h.planes[4] = {4, 1};
   h.layer_step_exponent = 3;
   h.layer_bytes = 1234;
-  h.stream_bytes = 99999;
+  h.stream_bytes = {99999, 7, 0};
   hf::BitWriter w;
   hf::WriteColourHeader(h, true, &w);
   hf::BitReader r(w.bytes().data(), w.bytes().size());
@@ -65,10 +67,22 @@ TEST(ColourSyntax, HeaderRoundTripsAndIsChecked) {
   EXPECT_EQ(back.planes[4].passes, 1u);
   EXPECT_EQ(back.layer_step_exponent, 3);
   EXPECT_EQ(back.layer_bytes, 1234u);
-  EXPECT_EQ(back.stream_bytes, 99999u);
+  EXPECT_EQ(back.stream_bytes, (std::vector<uint32_t>{99999, 7, 0}));
+  // Version 1 (one stream of all planes) is still read.
+  h.version = hf::kColourSyntaxVersionOneStream;
+  h.stream_bytes = {4321};
+  hf::BitWriter w1;
+  hf::WriteColourHeader(h, true, &w1);
+  hf::BitReader r1(w1.bytes().data(), w1.bytes().size());
+  ASSERT_TRUE(hf::ParseColourHeader(2, true, &r1, &back).ok());
+  EXPECT_EQ(back.version, hf::kColourSyntaxVersionOneStream);
+  EXPECT_EQ(back.stream_bytes, (std::vector<uint32_t>{4321}));
+  EXPECT_EQ(hf::ColourStreamPlanes(1, 0, 2), (std::vector<size_t>{0, 1, 2, 3, 4, 5}));
+  EXPECT_TRUE(hf::ColourStreamPlanes(1, 1, 2).empty());
+  EXPECT_EQ(hf::ColourStreamPlanes(2, 1, 2), (std::vector<size_t>{1, 4}));
   // A wrong version, and a header cut short, are corrupt.
   std::vector<uint8_t> bad = w.bytes();
-  bad[0] ^= 0x30;
+  bad[0] ^= 0xC0;  // version 2 -> 14
   hf::BitReader r2(bad.data(), bad.size());
   const hf::Status s = hf::ParseColourHeader(2, true, &r2, &back);
   EXPECT_EQ(s.code(), hf::Status::kCorruptData);
@@ -217,6 +231,74 @@ TEST(GridColours, TruncationGivesCoarserColoursAndDamageNoCrash) {
     auto result = hfdraco::DecodeBuffer(damaged.data(), damaged.size());
     if (result.ok()) {
       EXPECT_NE(result.value()->GetNamedAttribute(draco::GeometryAttribute::COLOR), nullptr);
+    }
+  }
+}
+
+// FNV-1a of every point's float32 x, y, z and 8-bit R, G, B, in order (a PLY's vertex data).
+uint64_t PositionsAndColoursHash(const draco::PointCloud &pc) {
+  const draco::PointAttribute *xyz = pc.GetNamedAttribute(draco::GeometryAttribute::POSITION);
+  const draco::PointAttribute *rgb = pc.GetNamedAttribute(draco::GeometryAttribute::COLOR);
+  EXPECT_NE(xyz, nullptr);
+  EXPECT_NE(rgb, nullptr);
+  if (xyz == nullptr || rgb == nullptr) return 0;
+  uint64_t hash = 0xcbf29ce484222325ull;
+  const auto add = [&hash](const void *data, size_t size) {
+    for (size_t k = 0; k < size; ++k) {
+      hash ^= static_cast<const uint8_t *>(data)[k];
+      hash *= 0x100000001b3ull;
+    }
+  };
+  for (draco::PointIndex i(0); i < pc.num_points(); ++i) {
+    float p[3];
+    uint8_t c[3];
+    xyz->GetMappedValue(i, p);
+    rgb->GetMappedValue(i, c);
+    add(p, sizeof(p));
+    add(c, sizeof(c));
+  }
+  return hash;
+}
+
+// testdata/colour_v1.drc: made by the encoder of colour syntax version 1 (one tarp stream of
+// all planes; commit a5a4e8f, hfdraco_make_surface -n 4000 -colors, then hfdraco_encoder
+// -method heightfield -bpp 8). Version 2 writes a stream per channel; version 1 files must still
+// decode, on any thread count, to what that commit's decoder gave (the hash of its PLY's vertex
+// data).
+TEST(GridColours, VersionOneFilesStillDecode) {
+  std::ifstream in(std::string(HFDRACO_TESTDATA_DIR) + "/colour_v1.drc", std::ios::binary);
+  ASSERT_TRUE(in) << "testdata/colour_v1.drc missing";
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const int threads : {1, 2, 3}) {
+    auto decoded = hfdraco::DecodeBuffer(bytes.data(), bytes.size(), threads);
+    ASSERT_TRUE(decoded.ok()) << decoded.status().error_msg_string();
+    ASSERT_EQ(decoded.value()->num_points(), 5966u);
+    EXPECT_EQ(PositionsAndColoursHash(*decoded.value()), 0x583e5bee6cb4e6acull)
+        << threads << " threads";
+  }
+}
+
+// The three colour streams and the position stream are decoded as tasks on the decoder's
+// threads: the same cloud for any count, whole or cut inside the colour or position section.
+TEST(GridColours, SameCloudForAnyThreadCountWholeOrCut) {
+  hf::PointList rgb;
+  const std::unique_ptr<draco::PointCloud> pc = ColouredTerrain(&rgb);
+  hfdraco::HeightFieldEncoderOptions o;
+  o.bits_per_point = 5.0;
+  hfdraco::HeightFieldEncodeReport report;
+  const std::string bytes = Encode(*pc, o, &report);
+  ASSERT_TRUE(report.colour_coded);
+  const size_t colour_bytes = report.colour_bits / 8;
+  for (const size_t cut : {size_t{0}, colour_bytes / 3, 2 * colour_bytes / 3, colour_bytes + 40}) {
+    SCOPED_TRACE("cut " + std::to_string(cut));
+    const std::string file = bytes.substr(0, bytes.size() - cut);
+    uint64_t reference = 0;
+    for (const int threads : {1, 2, 3}) {
+      auto decoded = hfdraco::DecodeBuffer(file.data(), file.size(), threads);
+      ASSERT_TRUE(decoded.ok()) << decoded.status().error_msg_string();
+      const uint64_t hash = PositionsAndColoursHash(*decoded.value());
+      if (threads == 1) reference = hash;
+      EXPECT_EQ(hash, reference) << threads << " threads";
     }
   }
 }

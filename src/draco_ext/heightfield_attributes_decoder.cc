@@ -84,7 +84,7 @@ bool HeightFieldColourAttributesDecoder::DecodePortableAttributes(draco::Decoder
   const hf::Status decoded = hf::DecodeColourSection(
       *owner_->geometry(), layer, reinterpret_cast<const uint8_t *>(in_buffer->data_head()),
       static_cast<size_t>(in_buffer->remaining_size()), &consumed, rgb, nullptr,
-      owner_->threads());
+      owner_->threads(), owner_->TakeBesideColour());
   if (!decoded.ok()) return owner_->FailColour(ToDracoStatus(decoded));
   in_buffer->Advance(static_cast<int64_t>(consumed));
   return true;

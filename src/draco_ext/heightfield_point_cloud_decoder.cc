@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <memory>
-#include <thread>
 #include <limits>
 #include <string>
 
@@ -87,13 +86,12 @@ bool HeightFieldPointCloudDecoder::DecodeAllAttributes() {
         draco::DecoderBuffer colour_buffer;
         colour_buffer.Init(buffer()->data_head() + position_bytes, size - position_bytes,
                            buffer()->bitstream_version());
-        bool colour_ok = true;
-        std::thread colour_thread([&] {
-          colour_ok = decoders_[colour_decoder_]->DecodeAttributes(&colour_buffer);
-        });
-        ok = decoders_[position_decoder_]->DecodeAttributes(buffer());
-        colour_thread.join();
-        ok = ok && colour_ok;
+        bool position_ok = false;
+        beside_colour_ = [&] { position_ok = decoders_[position_decoder_]->DecodeAttributes(buffer()); };
+        const bool colour_ok = decoders_[colour_decoder_]->DecodeAttributes(&colour_buffer);
+        // Not taken (a colour decoder that failed before its section): run here.
+        if (std::function<void()> positions = TakeBesideColour()) positions();
+        ok = position_ok && colour_ok;
         // The colour section ends the file; decoders after it (derived normals) read nothing.
         if (ok) buffer()->Advance(static_cast<int64_t>(colour_buffer.decoded_size()));
       }

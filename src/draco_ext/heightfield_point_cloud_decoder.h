@@ -5,6 +5,8 @@
 #define DRACO_EXT_HEIGHTFIELD_POINT_CLOUD_DECODER_H_
 
 #include <cstdint>
+#include <functional>
+#include <utility>
 #include <vector>
 
 #include "draco/compression/point_cloud/point_cloud_decoder.h"
@@ -35,14 +37,19 @@ class HeightFieldPointCloudDecoder : public draco::PointCloudDecoder {
   // Threads for the per-patch work (<= 0: all cores); the result does not depend on it.
   void set_threads(int threads) { threads_ = threads; }
   int threads() const { return threads_; }
+  // Work for the colour decoder to run as one more task beside its streams (the positions, in
+  // DecodeAllAttributes), handed over once; empty when there is none. Whoever takes it runs it
+  // exactly once.
+  std::function<void()> TakeBesideColour() { return std::exchange(beside_colour_, nullptr); }
 
  protected:
   bool DecodeGeometryData() override;
   bool CreateAttributesDecoder(int32_t att_decoder_id) override;
   // With two or more threads, the colour section (which follows the position section, whose
-  // header gives its length) is decoded on a thread of its own while the positions decode:
-  // two arithmetic-coded streams that need only the geometry section. The same cloud, and
-  // the same first error (the positions'), as one after the other.
+  // header gives its length) is decoded while the positions decode: the position stream and
+  // the three colour streams need only the geometry section, and run as four tasks on the
+  // colour decoder's threads. The same cloud, and the same first error (the positions'), as
+  // one after the other.
   bool DecodeAllAttributes() override;
 
  private:
@@ -57,6 +64,7 @@ class HeightFieldPointCloudDecoder : public draco::PointCloudDecoder {
   bool positions_decoded_ = false;
   int64_t other_attribute_bytes_ = 0;
   int threads_ = 0;
+  std::function<void()> beside_colour_;
 };
 
 }  // namespace hfdraco

@@ -1,6 +1,7 @@
 #include "hfcore/colour_decoder.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "hfcore/coding/bit_io.h"
 #include "hfcore/coding/layer_colours.h"
@@ -14,7 +15,15 @@ namespace hf {
 
 Status DecodeColourSection(const GeometrySection &geometry, size_t layer_points,
                            const uint8_t *data, size_t size, size_t *consumed, uint8_t *rgb,
-                           ColourDecodeInfo *info, int threads) {
+                           ColourDecodeInfo *info, int threads,
+                           std::function<void()> beside) {
+  // `beside` runs exactly once: as a task among the streams, else when this returns.
+  struct RunOnReturn {
+    std::function<void()> *work;
+    ~RunOnReturn() {
+      if (*work) std::exchange(*work, nullptr)();
+    }
+  } run_beside{&beside};
   ColourDecodeInfo local;
   ColourDecodeInfo &inf = info ? *info : local;
   inf = ColourDecodeInfo();
@@ -46,49 +55,90 @@ Status DecodeColourSection(const GeometrySection &geometry, size_t layer_points,
       offset = size;
     }
   }
+  // The streams, one after the other; a cut section leaves the later ones short or empty.
   const size_t present = size - offset;
-  const size_t declared = header.stream_bytes;
-  std::vector<const WaveletLayout *> layouts(3 * n);
-  std::vector<TarpPlan> plans(3 * n);
-  for (size_t k = 0; k < 3 * n; ++k) {
-    layouts[k] = &geometry.layouts[k / 3];
-    plans[k].passes = static_cast<int>(header.planes[k].passes);
-    plans[k].max_exponent = header.planes[k].max_exponent;
+  const size_t streams = header.stream_bytes.size();
+  std::vector<size_t> stream_offset(streams + 1, 0);
+  for (size_t s = 0; s < streams; ++s)
+    stream_offset[s + 1] = stream_offset[s] + header.stream_bytes[s];
+  const size_t declared = stream_offset[streams];
+  std::vector<std::vector<size_t>> stream_planes(streams);
+  std::vector<std::vector<const WaveletLayout *>> layouts(streams);
+  std::vector<std::vector<TarpPlan>> plans(streams);
+  std::vector<size_t> stream_present(streams), budget(streams);
+  for (size_t s = 0; s < streams; ++s) {
+    stream_planes[s] = ColourStreamPlanes(header.version, s, n);
+    for (const size_t k : stream_planes[s]) {
+      layouts[s].push_back(&geometry.layouts[k / 3]);
+      plans[s].push_back({header.planes[k].max_exponent, static_cast<int>(header.planes[k].passes)});
+    }
+    stream_present[s] = present > stream_offset[s] ? std::min<size_t>(present - stream_offset[s],
+                                                                       header.stream_bytes[s])
+                                                   : 0;
+    // Every pass scans its whole grid: the work is tied to each stream's bytes (syntax.h), as
+    // for the heights.
+    budget[s] = kMaxCellPassesPerByte * (geometry.mask_bytes + stream_present[s]);
+    const uint64_t cell_passes = TarpCellPasses(layouts[s], plans[s]);
+    if (stream_present[s] == header.stream_bytes[s] && cell_passes > budget[s])
+      return CorruptData("colour section: " + std::to_string(cell_passes) + " cell passes for " +
+                         std::to_string(geometry.mask_bytes + header.stream_bytes[s]) +
+                         " bytes (at most " + std::to_string(kMaxCellPassesPerByte) + " per byte)");
   }
-  // Every pass scans its whole grid: the work is tied to the bytes (syntax.h), as for the
-  // heights.
-  const uint64_t cell_passes = TarpCellPasses(layouts, plans);
-  const uint64_t budget = kMaxCellPassesPerByte * (geometry.mask_bytes + std::min(present, declared));
-  if (present >= declared && cell_passes > budget)
-    return CorruptData("colour section: " + std::to_string(cell_passes) + " cell passes for " +
-                       std::to_string(geometry.mask_bytes + declared) + " bytes (at most " +
-                       std::to_string(kMaxCellPassesPerByte) + " per byte)");
-  HF_ASSIGN_OR_RETURN(InterleavedTarpDecoding decoded,
-                      DecodeInterleavedTarp(layouts, plans, header.min_exponent, data + offset,
-                                            present, declared, budget, threads));
+  // The streams are independent: each is decoded and its planes transformed back on one
+  // thread, side by side (a short chroma stream's transforms overlap the luma stream's
+  // decoding).
+  std::vector<StatusOr<InterleavedTarpDecoding>> decoded_streams(
+      streams, StatusOr<InterleavedTarpDecoding>(InterleavedTarpDecoding()));
+  // Tasks in the order they are handed out: the first (luma, the longest) stream, `beside`,
+  // then the others.
+  const bool has_beside = static_cast<bool>(beside);
+  ParallelForRange(streams + (has_beside ? 1 : 0), threads, 1, [&](size_t begin, size_t end) {
+    for (size_t task = begin; task < end; ++task) {
+      if (has_beside && task == 1) {
+        std::exchange(beside, nullptr)();
+        continue;
+      }
+      const size_t s = has_beside && task > 1 ? task - 1 : task;
+      decoded_streams[s] = DecodeInterleavedTarp(
+          layouts[s], plans[s], header.min_exponent, data + offset + stream_offset[s],
+          stream_present[s], header.stream_bytes[s], budget[s], 1);
+      if (!decoded_streams[s].ok()) continue;
+      InterleavedTarpDecoding &d = decoded_streams[s].value();
+      for (size_t j = 0; j < stream_planes[s].size(); ++j) {
+        if (d.passes[j] == 0) continue;  // zeros: mid-grey
+        const Status inverse = InverseWavelet(*layouts[s][j], &d.coefficients[j]);
+        if (!inverse.ok()) {
+          decoded_streams[s] = inverse;
+          break;
+        }
+      }
+    }
+  });
+  std::vector<std::vector<double>> values(3 * n);
+  for (size_t s = 0; s < streams; ++s) {
+    if (!decoded_streams[s].ok()) return decoded_streams[s].status();
+    InterleavedTarpDecoding &d = decoded_streams[s].value();
+    inf.units_planned += d.units_planned;
+    inf.units_decoded += d.units_decoded;
+    for (size_t j = 0; j < stream_planes[s].size(); ++j)
+      values[stream_planes[s][j]] = std::move(d.coefficients[j]);
+  }
   inf.truncated = inf.truncated || present < declared;
-  inf.units_planned = decoded.units_planned;
-  inf.units_decoded = decoded.units_decoded;
   std::vector<size_t> first(n + 1, 0);
   for (size_t i = 0; i < n; ++i) first[i + 1] = first[i] + geometry.patches.patches[i].MaskedCount();
-  std::vector<Status> status(n);
-  ParallelForRange(n, threads, 1, [&](size_t begin, size_t end) {
+  ParallelForRange(n, threads, 4, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
-      for (int c = 0; c < 3 && status[i].ok(); ++c)
-        if (decoded.passes[3 * i + c] > 0)
-          status[i] = InverseWavelet(geometry.layouts[i], &decoded.coefficients[3 * i + c]);
-      if (!status[i].ok()) continue;
       const Patch &patch = geometry.patches.patches[i];
+      const double *planes[3] = {values[3 * i].data(), values[3 * i + 1].data(),
+                                 values[3 * i + 2].data()};
       size_t point = first[i];
       for (size_t cell = 0; cell < patch.mask.size(); ++cell) {
         if (!patch.mask[cell]) continue;
-        Vec3 ycbcr;
-        for (int c = 0; c < 3; ++c) ycbcr[c] = 128.0 + decoded.coefficients[3 * i + c][cell];
+        const Vec3 ycbcr(128.0 + planes[0][cell], 128.0 + planes[1][cell], 128.0 + planes[2][cell]);
         Bt709ToRgb8(ycbcr, rgb + 3 * point++);
       }
     }
   });
-  for (const Status &s : status) HF_RETURN_IF_ERROR(s);
   for (size_t j = 0; j < layer.size(); ++j) Bt709ToRgb8(layer[j], rgb + 3 * (first[n] + j));
   *consumed = offset + std::min(present, declared);
   return Status::Ok();

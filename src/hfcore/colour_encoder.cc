@@ -85,17 +85,30 @@ StatusOr<ColourSection> Assemble(const PreparedColours &prepared, const LayerCod
     coefficients[i] = &prepared.coefficients[i];
     section.distortion += p.distortion;
   }
-  HF_ASSIGN_OR_RETURN(std::vector<uint8_t> stream,
-                      EncodeInterleavedTarp(prepared.layouts, coefficients, plans,
-                                            kColourMinExponent));
-  // The decoder's cap on cell passes per byte (syntax.h), as for the heights.
-  const uint64_t min_bytes = MinPositionStreamBytes(TarpCellPasses(prepared.layouts, plans),
-                                                    prepared.mask_bytes);
-  if (stream.size() < min_bytes) stream.resize(min_bytes, 0);
+  // One stream per channel (syntax.h), each padded to the decoder's cap on cell passes per
+  // byte (syntax.h) for its own planes, as the heights are.
+  std::vector<uint8_t> streams;
+  for (size_t channel = 0; channel < 3; ++channel) {
+    std::vector<const WaveletLayout *> channel_layouts;
+    std::vector<const std::vector<double> *> channel_coefficients;
+    std::vector<TarpPlan> channel_plans;
+    for (const size_t k : ColourStreamPlanes(header.version, channel, n / 3)) {
+      channel_layouts.push_back(prepared.layouts[k]);
+      channel_coefficients.push_back(coefficients[k]);
+      channel_plans.push_back(plans[k]);
+    }
+    HF_ASSIGN_OR_RETURN(std::vector<uint8_t> stream,
+                        EncodeInterleavedTarp(channel_layouts, channel_coefficients, channel_plans,
+                                              kColourMinExponent));
+    const uint64_t min_bytes = MinPositionStreamBytes(
+        TarpCellPasses(channel_layouts, channel_plans), prepared.mask_bytes);
+    if (stream.size() < min_bytes) stream.resize(min_bytes, 0);
+    header.stream_bytes[channel] = static_cast<uint32_t>(stream.size());
+    streams.insert(streams.end(), stream.begin(), stream.end());
+  }
   const bool has_layer = !prepared.layer_ycbcr.empty();
   header.layer_step_exponent = static_cast<uint8_t>(layer.step_exponent);
   header.layer_bytes = static_cast<uint32_t>(layer.bytes.size());
-  header.stream_bytes = static_cast<uint32_t>(stream.size());
   BitWriter w;
   WriteColourHeader(header, has_layer, &w);
   section.bytes = w.bytes();
@@ -106,8 +119,8 @@ StatusOr<ColourSection> Assemble(const PreparedColours &prepared, const LayerCod
     section.distortion += layer.distortion;
     section.layer_step_exponent = layer.step_exponent;
   }
-  section.bytes.insert(section.bytes.end(), stream.begin(), stream.end());
-  section.stream_bytes = stream.size();
+  section.bytes.insert(section.bytes.end(), streams.begin(), streams.end());
+  section.stream_bytes = streams.size();
   return section;
 }
 

@@ -314,14 +314,25 @@ void WriteColourHeader(const ColourHeader &h, bool has_layer, BitWriter *w) {
     w->WriteBits(h.layer_step_exponent, 4);
     w->WriteExpGolomb(h.layer_bytes, 10);
   }
-  w->WriteExpGolomb(h.stream_bytes, 10);
+  for (const uint32_t bytes : h.stream_bytes) w->WriteExpGolomb(bytes, 10);
+}
+
+std::vector<size_t> ColourStreamPlanes(uint8_t version, size_t stream, size_t num_patches) {
+  std::vector<size_t> planes;
+  if (version == kColourSyntaxVersionOneStream) {
+    if (stream == 0)
+      for (size_t k = 0; k < 3 * num_patches; ++k) planes.push_back(k);
+  } else if (stream < 3) {
+    for (size_t i = 0; i < num_patches; ++i) planes.push_back(3 * i + stream);
+  }
+  return planes;
 }
 
 Status ParseColourHeader(uint32_t num_patches, bool has_layer, BitReader *r, ColourHeader *h) {
   h->version = static_cast<uint8_t>(r->ReadBits(4));
   h->min_exponent = static_cast<int8_t>(static_cast<uint8_t>(r->ReadBits(8)));
   if (!r->ok()) return CorruptData("colour section header is truncated");
-  if (h->version != kColourSyntaxVersion)
+  if (h->version != kColourSyntaxVersion && h->version != kColourSyntaxVersionOneStream)
     return CorruptData("colour section: unknown version " + std::to_string(h->version));
   if (h->min_exponent < -16 || h->min_exponent > 8)
     return CorruptData("colour section: finest bit plane out of range");
@@ -345,10 +356,13 @@ Status ParseColourHeader(uint32_t num_patches, bool has_layer, BitReader *r, Col
     if (bytes > 0xffffffffu) return CorruptData("colour section: layer stream too long");
     h->layer_bytes = static_cast<uint32_t>(bytes);
   }
-  const uint64_t bytes = r->ReadExpGolomb(10);
-  if (!r->ok()) return CorruptData("colour section header is truncated");
-  if (bytes > 0xffffffffu) return CorruptData("colour section: stream too long");
-  h->stream_bytes = static_cast<uint32_t>(bytes);
+  h->stream_bytes.assign(h->version == kColourSyntaxVersionOneStream ? 1 : 3, 0);
+  for (uint32_t &stream_bytes : h->stream_bytes) {
+    const uint64_t bytes = r->ReadExpGolomb(10);
+    if (!r->ok()) return CorruptData("colour section header is truncated");
+    if (bytes > 0xffffffffu) return CorruptData("colour section: stream too long");
+    stream_bytes = static_cast<uint32_t>(bytes);
+  }
   return Status::Ok();
 }
 

@@ -135,10 +135,13 @@ void WritePositionHeader(const StreamHeader &s, const PositionHeader &h, BitWrit
 Status ParsePositionHeader(const StreamHeader &s, uint32_t num_patches, BitReader *r,
                            PositionHeader *h);
 
-// The colour section (the height-field colour coder's data, docs/bitstream.md section 4):
+// The colour section (the height-field colour coder's data, docs/bitstream.md section 3.5):
 // three planes per patch (Y', Cb, Cr, patch order) coded like the heights on the patch's
-// mask, the point layer's colours on their own, then one tarp stream of all planes.
-constexpr uint8_t kColourSyntaxVersion = 1;
+// mask, the point layer's colours on their own, then the planes' tarp streams: version 2
+// (written) has one per channel, each interleaving that channel's plane of every patch, so
+// that a decoder can run the three at once; version 1 (still read) had one of all planes.
+constexpr uint8_t kColourSyntaxVersion = 2;
+constexpr uint8_t kColourSyntaxVersionOneStream = 1;
 constexpr int kMaxColourLayerStepExponent = 8;  // layer colours quantized in steps of 2^0..2^8
 struct ColourHeader {
   uint8_t version = kColourSyntaxVersion;
@@ -147,8 +150,12 @@ struct ColourHeader {
   // Only when the point layer has points: its colours' step exponent and stream length.
   uint8_t layer_step_exponent = 0;
   uint32_t layer_bytes = 0;
-  uint32_t stream_bytes = 0;  // the tarp stream of all planes
+  // The tarp streams' lengths, in stream order: version 2 three (Y', Cb, Cr), version 1 one.
+  std::vector<uint32_t> stream_bytes = std::vector<uint32_t>(3, 0);
 };
+// Which planes (indices into ColourHeader::planes) tarp stream `stream` of a header of
+// `version` interleaves, in their order in the stream, for `num_patches` patches.
+std::vector<size_t> ColourStreamPlanes(uint8_t version, size_t stream, size_t num_patches);
 // Writes planes.size() plane headers; the parser reads 3 * num_patches of them.
 void WriteColourHeader(const ColourHeader &h, bool has_layer, BitWriter *w);
 Status ParseColourHeader(uint32_t num_patches, bool has_layer, BitReader *r, ColourHeader *h);

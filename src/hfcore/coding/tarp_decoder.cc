@@ -42,9 +42,10 @@ StatusOr<std::vector<double>> DecodeTarp(const WaveletLayout &layout, const uint
       });
     } else {
       tarp_internal::SignificancePass(
-          layout, info.exponent, &state, [&](size_t index, double probability) {
-            const bool significant =
-                decoder.DecodeBit(contexts.Probability(index, probability, state));
+          layout, info.exponent, &state,
+          [&](size_t index, size_t band, int row, int column, double probability) {
+            const bool significant = decoder.DecodeBit(contexts.Probability(
+                band, row, column, probability, state.significant.data()));
             contexts.Update(significant);
             if (significant) {
               const bool negative = decoder.DecodeRawBits(1) != 0;

@@ -78,9 +78,11 @@ StatusOr<TarpEncoding> EncodeTarp(const WaveletLayout &layout,
       });
     } else {
       tarp_internal::SignificancePass(
-          layout, info.exponent, &state, [&](size_t index, double probability) {
+          layout, info.exponent, &state,
+          [&](size_t index, size_t band, int row, int column, double probability) {
             const bool significant = std::fabs(coefficients[index]) >= threshold;
-            encoder.EncodeBit(significant, contexts.Probability(index, probability, state));
+            encoder.EncodeBit(significant, contexts.Probability(band, row, column, probability,
+                                                                state.significant.data()));
             contexts.Update(significant);
             if (significant) {
               const bool negative = coefficients[index] < 0;

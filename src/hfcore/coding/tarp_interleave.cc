@@ -179,6 +179,7 @@ void DecodeSignificancePass(const WaveletLayout &layout, PatchDecoder *d, PassSc
   refine.clear();
   double *p2 = scratch->p2.data();
   uint8_t *row_significance = scratch->row_significance.data();
+  const tarp_internal::SignificanceContexts &contexts = *d->contexts;
   for (size_t b = 0; b < layout.subbands.size(); ++b) {
     const Subband &band = layout.subbands[b];
     const int y_end = band.y0 + band.height;
@@ -192,6 +193,8 @@ void DecodeSignificancePass(const WaveletLayout &layout, PatchDecoder *d, PassSc
         const size_t row = static_cast<size_t>(y) * layout.width + band.x0;
         double p1 = 0.0;
         int last_significant = -1;  // of the row's coded positions
+        const int32_t parent_row = contexts.ParentRowOffset(b, y - band.y0);
+        const int32_t *parent_columns = contexts.ParentColumns(b);
         // No coded position before the span's start or after its end: the estimates only
         // decay and collect there, without branches.
         const int span_begin = spans[y - band.y0].first, span_end = spans[y - band.y0].second;
@@ -207,7 +210,8 @@ void DecodeSignificancePass(const WaveletLayout &layout, PatchDecoder *d, PassSc
             refine.push_back(static_cast<uint32_t>(index));
           } else {
             const double probability = kAlpha * (p1 + p2[c]);
-            is_significant = code(index, b, probability);
+            const int32_t parent = parent_columns ? parent_row + parent_columns[c] : -1;
+            is_significant = code(index, b, parent, probability);
             if (is_significant) {
               significant[index] = 1;
               ++newly;
@@ -285,10 +289,10 @@ size_t DecodeUnits(const std::vector<const WaveletLayout *> &layouts,
     } else {
       const uint8_t *significant_now = state.significant.data();
       DecodeSignificancePass(layout, &d, &scratch,
-                             [&](size_t index, size_t band, double probability) {
+                             [&](size_t index, size_t band, int32_t parent, double probability) {
                                const bool significant =
-                                   decoder.DecodeBit(contexts.ProbabilityInBand(
-                                       index, band, probability, significant_now));
+                                   decoder.DecodeBit(contexts.ProbabilityWithParent(
+                                       band, parent, probability, significant_now));
                                contexts.Update(significant);
                                if (significant) {
                                  const bool negative = decoder.DecodeBit(kProbabilityHalf);
@@ -344,11 +348,11 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
     } else {
       const uint8_t *significant_now = state.significant.data();
       DecodeSignificancePass(layout, &d, &scratch,
-                             [&](size_t index, size_t band, double probability) {
+                             [&](size_t index, size_t band, int32_t parent, double probability) {
                                const bool significant = std::fabs(c[index]) >= threshold;
                                encoder.EncodeBit(significant,
-                                                 contexts.ProbabilityInBand(
-                                                     index, band, probability, significant_now));
+                                                 contexts.ProbabilityWithParent(
+                                                     band, parent, probability, significant_now));
                                contexts.Update(significant);
                                if (significant) {
                                  const bool negative = c[index] < 0;

@@ -61,8 +61,9 @@ struct CodingState {
 };
 
 // Significance pass at threshold 2^exponent. For each coded, not yet significant coefficient
-// `code(index, probability)` codes (or decodes) its significance, sign and reconstruction and
-// returns whether it is significant now. The probability estimate is the tarp filter, run per
+// `code(index, band, row, column, probability)` (row and column within subband `band`) codes
+// (or decodes) its significance, sign and reconstruction and returns whether it is significant
+// now. The probability estimate is the tarp filter, run per
 // subband: forward along the row (p1) and down the columns (p2), then backwards along the row
 // (p3). Positions outside the coefficient mask are never coded; p1 and p3 pass over them
 // unchanged while p2 still decays and collects.
@@ -71,7 +72,8 @@ void SignificancePass(const WaveletLayout &layout, int exponent, CodingState *st
   const std::vector<uint8_t> &coded = layout.coefficient_mask;
   std::vector<double> p2;
   std::vector<uint8_t> row_significance;
-  for (const Subband &band : layout.subbands) {
+  for (size_t b = 0; b < layout.subbands.size(); ++b) {
+    const Subband &band = layout.subbands[b];
     p2.assign(band.width, 0.0);
     row_significance.assign(band.width, 0);
     for (int y = band.y0; y < band.y0 + band.height; ++y) {
@@ -86,7 +88,7 @@ void SignificancePass(const WaveletLayout &layout, int exponent, CodingState *st
         bool significant = state->significant[index] != 0;
         if (!significant) {
           const double probability = kAlpha * (p1 + p2[c]);
-          significant = code(index, probability);
+          significant = code(index, b, y - band.y0, c, probability);
           if (significant) {
             state->significant[index] = 1;
             state->since[index] = static_cast<int16_t>(exponent);
@@ -121,11 +123,12 @@ class SignificanceContexts {
   static_assert(uint64_t{kCountLimit} * kProbabilityOne + 65536 * kPriorWeight < (uint64_t{1} << 26),
                 "CountProbability()'s reciprocals are exact for numerators below 2^26");
 
+  // The parent of every position, kept per subband as a row offset per row and a column per
+  // column (parent = row_offset[y] + column[x]), not per position: the decoder builds one
+  // model per patch plane, and the colour planes would each copy a W x H table.
   explicit SignificanceContexts(const WaveletLayout &layout)
-      : parent_(layout.coefficient_mask.size(), -1),
-        band_of_(layout.subband_index),
-        counts_(layout.subbands.size() * 2 * kBins) {
-    // Parent of every position: same relative position, scaled to the parent band's size.
+      : parents_(layout.subbands.size()), counts_(layout.subbands.size() * 2 * kBins) {
+    // Same relative position, scaled to the parent band's size.
     const std::vector<Subband> &bands = layout.subbands;
     for (size_t b = 1; b < bands.size(); ++b) {
       const Subband &band = bands[b];
@@ -136,30 +139,48 @@ class SignificanceContexts {
         }
       }
       const Subband &pb = bands[parent];
+      BandParents &p = parents_[b];
+      p.row_offset.resize(static_cast<size_t>(band.height));
+      p.column.resize(static_cast<size_t>(band.width));
       for (int y = 0; y < band.height; ++y) {
         const int py = pb.y0 + std::min(pb.height - 1, y * pb.height / band.height);
-        for (int x = 0; x < band.width; ++x) {
-          const int px = pb.x0 + std::min(pb.width - 1, x * pb.width / band.width);
-          parent_[static_cast<size_t>(band.y0 + y) * layout.width + band.x0 + x] =
-              static_cast<int32_t>(static_cast<size_t>(py) * layout.width + px);
-        }
+        p.row_offset[y] = static_cast<int32_t>(static_cast<size_t>(py) * layout.width);
       }
+      for (int x = 0; x < band.width; ++x)
+        p.column[x] = static_cast<int32_t>(pb.x0 + std::min(pb.width - 1, x * pb.width / band.width));
     }
   }
 
-  uint32_t Probability(size_t index, double tarp_probability, const CodingState &state) {
-    return ProbabilityInBand(index, band_of_[index], tarp_probability, state.significant.data());
+  // Position (row, column) of subband `band`: its parent's index, -1 for the LL band.
+  int32_t Parent(size_t band, int row, int column) const {
+    const BandParents &p = parents_[band];
+    return p.row_offset.empty() ? -1 : p.row_offset[row] + p.column[column];
   }
-  // The same for a position known to lie in subband `band` (= layout.subband_index[index]).
-  uint32_t ProbabilityInBand(size_t index, size_t band, double tarp_probability,
-                             const uint8_t *significant) {
+  // The same split for a scan along a row: Parent() = ParentRowOffset() + ParentColumns()[column]
+  // (nullptr for the LL band).
+  int32_t ParentRowOffset(size_t band, int row) const {
+    const BandParents &p = parents_[band];
+    return p.row_offset.empty() ? 0 : p.row_offset[row];
+  }
+  const int32_t *ParentColumns(size_t band) const {
+    const BandParents &p = parents_[band];
+    return p.row_offset.empty() ? nullptr : p.column.data();
+  }
+  // The model's probability for a position of subband `band` whose parent is `parent`
+  // (Parent(); -1: none), given tarp's estimate and the significance map; selects the model
+  // that Update() then adapts.
+  uint32_t ProbabilityWithParent(size_t band, int32_t parent, double tarp_probability,
+                                 const uint8_t *significant) {
     int bin = 0;
     while (bin < kBins - 1 && tarp_probability >= BinEdge(bin)) ++bin;
-    const int parent = parent_[index];
     const int parent_significant = parent >= 0 && significant[parent] ? 1 : 0;
     current_ = (band * 2 + parent_significant) * kBins + bin;
     const Counts &c = counts_[current_];
     return CountProbability(c.zeros, c.ones, bin);
+  }
+  uint32_t Probability(size_t band, int row, int column, double tarp_probability,
+                       const uint8_t *significant) {
+    return ProbabilityWithParent(band, Parent(band, row, column), tarp_probability, significant);
   }
 
   // The model's probability for counts with zeros + ones < kCountLimit in bin `bin`:
@@ -221,8 +242,11 @@ class SignificanceContexts {
     return kPriors[bin];
   }
 
-  std::vector<int32_t> parent_;
-  const std::vector<uint8_t> &band_of_;
+  struct BandParents {
+    std::vector<int32_t> row_offset;  // per row of the band: the parent row's index offset
+    std::vector<int32_t> column;      // per column: the parent column
+  };
+  std::vector<BandParents> parents_;  // empty for the LL band (no parent)
   std::vector<Counts> counts_;
   size_t current_ = 0;
 };
