@@ -169,4 +169,34 @@ TEST_F(HeightFieldTools, TruncatedFileFailsWithAMessage) {
   EXPECT_FALSE(hftest::FileExists(dir_ + "/cut.ply"));
 }
 
+// hfdraco_bench's geometry-only row (-color_codecs none) beside the grid-colour one, at the
+// same rate: no colour bits and no colour PSNR in it, colour bits and PSNR in the other.
+TEST_F(HeightFieldTools, BenchComparesColouredAndGeometryOnlyFiles) {
+  const std::string coloured = dir_ + "/coloured.ply";
+  ASSERT_EQ(RunCommand(ToolPath("hfdraco_make_surface") + " -n 3000 -colors -o " + coloured)
+                .exit_code,
+            0);
+  const auto run = RunCommand(ToolPath("hfdraco_bench") + " -i " + coloured +
+                              " -codecs heightfield -bpp 5 -color_codecs heightfield,none "
+                              "-runs 1 -no_memory -threads 1 -quiet");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const size_t grid = run.output.find("bpp=5 col=grid");
+  const size_t none = run.output.find("bpp=5 col=none");
+  ASSERT_NE(grid, std::string::npos) << run.output;
+  ASSERT_NE(none, std::string::npos) << run.output;
+  const auto line = [&run](size_t at) {
+    const size_t end = run.output.find('\n', run.output.find('\n', at) + 1);  // row + extras
+    return run.output.substr(at, end - at);
+  };
+  EXPECT_NE(line(none).find("colour_bits=0"), std::string::npos) << line(none);
+  EXPECT_EQ(line(grid).find("colour_bits=0"), std::string::npos) << line(grid);
+  // Colour PSNR columns: numbers for the grid row, dashes for the geometry-only one.
+  EXPECT_NE(line(none).find("      -       -       -"), std::string::npos) << line(none);
+  EXPECT_EQ(line(grid).find("      -       -       -"), std::string::npos) << line(grid);
+  const auto bad = RunCommand(ToolPath("hfdraco_bench") + " -i " + coloured +
+                              " -color_codecs heightfield,grey");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("unknown colour codec 'grey'"), std::string::npos) << bad.output;
+}
+
 }  // namespace

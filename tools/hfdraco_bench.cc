@@ -54,8 +54,10 @@ struct Options {
   // (-skip_generic: a LAS file's intensity, returns...), and the height field's colour codecs.
   bool paint_colours = false;
   bool skip_generic = false;
-  std::vector<hfdraco::HeightFieldEncoderOptions::ColourCodec> colour_codecs = {
-      hfdraco::HeightFieldEncoderOptions::ColourCodec::kHeightField};
+  // The height field's colour coders, a row each; kNone: the colours dropped (the
+  // geometry-only file, for the cost of colour in size and decode time).
+  enum class ColourRow { kGrid, kDraco, kNone };
+  std::vector<ColourRow> colour_codecs = {ColourRow::kGrid};
   std::vector<hfdraco::HeightFieldEncoderOptions::NormalsMode> normals_modes = {
       hfdraco::HeightFieldEncoderOptions::NormalsMode::kCoded};
   bool bpp_given = false;
@@ -100,8 +102,9 @@ void Usage() {
       "  -skip_generic  drop the input's GENERIC attributes (a LAS file's intensity, returns...)\n"
       "  -normals LIST  coded,derived: the height field's normals (input's by Draco, or\n"
       "                 derived from the decoded heights at zero bits), a row each; D2 uses them\n"
-      "  -color_codecs LIST  heightfield,draco: the height field's colour coders, a row each\n"
-      "                 (default heightfield; docs/colour.md)\n"
+      "  -color_codecs LIST  heightfield,draco,none: the height field's colour coders, a row\n"
+      "                 each (default heightfield; docs/colour.md); none drops the colours\n"
+      "                 (the geometry-only file at the same rate, e.g. for decode times)\n"
       "  -quiet         no progress on stderr (else a line per configuration as it finishes,\n"
       "                 for the memory pass and the timed pass, and the progress of encodes\n"
       "                 that take over 1 s: one updating line on a terminal, a line per\n"
@@ -228,9 +231,11 @@ int ParseArgs(int argc, char **argv, Options *o) {
       o->colour_codecs.clear();
       for (const std::string &name : SplitList(argv[++i])) {
         if (name == "heightfield") {
-          o->colour_codecs.push_back(hfdraco::HeightFieldEncoderOptions::ColourCodec::kHeightField);
+          o->colour_codecs.push_back(Options::ColourRow::kGrid);
         } else if (name == "draco") {
-          o->colour_codecs.push_back(hfdraco::HeightFieldEncoderOptions::ColourCodec::kDraco);
+          o->colour_codecs.push_back(Options::ColourRow::kDraco);
+        } else if (name == "none") {
+          o->colour_codecs.push_back(Options::ColourRow::kNone);
         } else {
           std::fprintf(stderr, "Error: unknown colour codec '%s' in -color_codecs.\n", name.c_str());
           return 1;
@@ -353,7 +358,10 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *refer
     for (double bpp : o.bpps) for (auto colour_codec : o.colour_codecs) for (auto normals : o.normals_modes) {
       hfdraco::HeightFieldEncoderOptions ho;
       ho.bits_per_point = bpp;
-      ho.colour_codec = colour_codec;
+      ho.colour_codec = colour_codec == Options::ColourRow::kDraco
+                            ? hfdraco::HeightFieldEncoderOptions::ColourCodec::kDraco
+                            : hfdraco::HeightFieldEncoderOptions::ColourCodec::kHeightField;
+      const bool drop_colours = colour_codec == Options::ColourRow::kNone;
       ho.normals = normals;
       ho.threads = o.threads;
       ho.reference_mesh = reference;
@@ -363,9 +371,9 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *refer
       char params[64];
       std::snprintf(params, sizeof(params), "bpp=%g%s%s", bpp,
                     with_colour && o.colour_codecs.size() > 1
-                        ? (colour_codec == hfdraco::HeightFieldEncoderOptions::ColourCodec::kDraco
-                               ? " col=draco"
-                               : " col=grid")
+                        ? (colour_codec == Options::ColourRow::kDraco  ? " col=draco"
+                           : colour_codec == Options::ColourRow::kNone ? " col=none"
+                                                                       : " col=grid")
                         : "",
                     o.normals_modes.size() > 1
                         ? (normals == hfdraco::HeightFieldEncoderOptions::NormalsMode::kDerived
@@ -374,10 +382,18 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *refer
                         : "");
       configs.push_back(
           {"heightfield", params,
-           [ho](const draco::PointCloud &pc, draco::EncoderBuffer *out,
-                std::vector<std::pair<std::string, std::string>> *extra) {
+           [ho, drop_colours](const draco::PointCloud &pc, draco::EncoderBuffer *out,
+                              std::vector<std::pair<std::string, std::string>> *extra) {
              hfdraco::HeightFieldEncodeReport report;
-             const draco::Status status = hfdraco::EncodeHeightField(pc, ho, out, &report);
+             draco::PointCloud geometry_only;
+             if (drop_colours) {
+               geometry_only.Copy(pc);
+               while (geometry_only.NumNamedAttributes(draco::GeometryAttribute::COLOR) > 0)
+                 geometry_only.DeleteAttribute(
+                     geometry_only.GetNamedAttributeId(draco::GeometryAttribute::COLOR));
+             }
+             const draco::Status status =
+                 hfdraco::EncodeHeightField(drop_colours ? geometry_only : pc, ho, out, &report);
              if (status.ok() && extra) {
                extra->clear();
                extra->emplace_back("patches", std::to_string(report.patches));
