@@ -366,10 +366,8 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
                    8.0 * smallest / std::max<size_t>(1, r.input_points));
       // Say what fills the file where it is the attributes Draco codes (a LAS file's
       // intensity and classification: autzen_trim at -bpp 8, 7.8 of the 10.4 bits written).
-      constexpr double kContainerBits = 1024;  // header and metadata, not the attributes
-      const double attribute_bpp =
-          std::max(0.0, static_cast<double>(r.container_bits) - kContainerBits) /
-          static_cast<double>(std::max<size_t>(1, r.input_points));
+      const double attribute_bpp = static_cast<double>(r.other_attribute_bits) /
+                                   static_cast<double>(std::max<size_t>(1, r.input_points));
       std::string names;
       if (attribute_bpp >= 0.25 * r.target_bits_per_point) {
         for (int i = 0; i < geometry->num_attributes(); ++i) {

@@ -149,6 +149,10 @@ struct HeightFieldEncodeReport {
   // plane parameters (patch headers), masks, wavelet stream headers, wavelet data; the point
   // layer's are layer_bits.
   size_t container_bits = 0;
+  // The part of container_bits that the attributes Draco's coder carries take (normals,
+  // stock-coded colours, a LAS file's GENERIC attributes...): container_bits less 1024 for
+  // Draco's header and metadata, an estimate.
+  size_t other_attribute_bits = 0;
   size_t stream_header_bits = 0;
   size_t patch_header_bits = 0;
   size_t mask_bits = 0;

@@ -35,6 +35,10 @@
 namespace hfdraco {
 namespace {
 
+// Draco's header and metadata in a height-field file: the container's bits that are not per
+// point (HeightFieldEncodeReport::other_attribute_bits).
+constexpr size_t kContainerOverheadBits = 1024;
+
 draco::Status Error(const std::string &message) {
   return draco::Status(draco::Status::DRACO_ERROR, message);
 }
@@ -1295,6 +1299,8 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   rep.container_bits = rep.file_bytes * 8 - rep.stream_header_bits - rep.patch_header_bits -
                        rep.mask_bits - rep.layer_bits - rep.wavelet_header_bits -
                        rep.wavelet_bits - rep.colour_bits;
+  rep.other_attribute_bits =
+      rep.container_bits > kContainerOverheadBits ? rep.container_bits - kContainerOverheadBits : 0;
   if (options.target_psnr <= 0) rep.target_met = section.target_met;
   rep.bbox_diagonal = diagonal;
   rep.estimated_height_rms_units =
@@ -1400,10 +1406,8 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
     if (tried.empty() && c->report.output_points > 0) {
       // Other attributes (normals, colours) cost bits per decoded point too, a bit per point
       // each or more, which a denser grid multiplies.
-      constexpr double kContainerBits = 1024;  // Draco header and metadata: not per point
-      attribute_bits_per_point =
-          std::max(0.0, static_cast<double>(c->report.container_bits) - kContainerBits) /
-          static_cast<double>(c->report.output_points);
+      attribute_bits_per_point = static_cast<double>(c->report.other_attribute_bits) /
+                                 static_cast<double>(c->report.output_points);
     }
     // The figure the search compares; the other one is measured for the winner only.
     progress.Measuring();

@@ -147,10 +147,17 @@ export class TilesetView {
     const eye = camera.position;
     const sseFactor = height / (2 * Math.tan(THREE.MathUtils.degToRad(camera.fov) / 2));
     const shown = new Set();
-    const inView = (tile) => !tile.box || frustum.intersectsBox(tile.box.clone().applyMatrix4(toWorld));
+    // Each visited tile's box in world space, made once per update for both tests below.
+    const worldBoxes = new Map();
+    const worldBox = (tile) => {
+      let box = worldBoxes.get(tile);
+      if (!box) worldBoxes.set(tile, box = tile.box.clone().applyMatrix4(toWorld));
+      return box;
+    };
+    const inView = (tile) => !tile.box || frustum.intersectsBox(worldBox(tile));
     const screenError = (tile) => {
       if (!tile.box) return Infinity;
-      const distance = tile.box.clone().applyMatrix4(toWorld).distanceToPoint(eye);
+      const distance = worldBox(tile).distanceToPoint(eye);
       return distance > 0 ? tile.geometricError * sseFactor / distance : Infinity;
     };
     const select = (tile) => {

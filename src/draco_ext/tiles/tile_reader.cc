@@ -24,6 +24,13 @@ struct File {
   ~File() {
     if (f != nullptr) std::fclose(f);
   }
+  // Opens `path` for reading with a 1 MiB buffer; `kind` names the format in the error.
+  draco::Status Open(const std::string &path, const char *kind) {
+    f = std::fopen(path.c_str(), "rb");
+    if (f == nullptr) return IoError(std::string("cannot open ") + kind + " file '" + path + "'");
+    std::setvbuf(f, nullptr, _IOFBF, 1 << 20);
+    return draco::OkStatus();
+  }
 };
 
 uint64_t FileSizeOf(FILE *f) {
@@ -99,9 +106,7 @@ class PlyStream : public PointStream {
   static draco::StatusOr<std::unique_ptr<PointStream>> Open(const std::string &path) {
     std::unique_ptr<PlyStream> s(new PlyStream());
     s->path_ = path;
-    s->file_.f = std::fopen(path.c_str(), "rb");
-    if (s->file_.f == nullptr) return IoError("cannot open PLY file '" + path + "'");
-    std::setvbuf(s->file_.f, nullptr, _IOFBF, 1 << 20);
+    DRACO_RETURN_IF_ERROR(s->file_.Open(path, "PLY"));
     s->file_size_ = FileSizeOf(s->file_.f);
     DRACO_RETURN_IF_ERROR(s->ParseHeader());
     // The origin (double coordinates): the floor of the first vertex.
@@ -352,9 +357,7 @@ class LasStream : public PointStream {
   static draco::StatusOr<std::unique_ptr<PointStream>> Open(const std::string &path) {
     std::unique_ptr<LasStream> s(new LasStream());
     s->path_ = path;
-    s->file_.f = std::fopen(path.c_str(), "rb");
-    if (s->file_.f == nullptr) return IoError("cannot open LAS file '" + path + "'");
-    std::setvbuf(s->file_.f, nullptr, _IOFBF, 1 << 20);
+    DRACO_RETURN_IF_ERROR(s->file_.Open(path, "LAS"));
     const uint64_t file_size = FileSizeOf(s->file_.f);
     if (file_size == 0) return IoError("LAS file '" + path + "' is empty");
     // The header, then as far as the point data (bounded) for the VLRs.

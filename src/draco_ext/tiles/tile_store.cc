@@ -35,9 +35,43 @@ draco::StatusOr<TileStore> TileStore::Create(const std::string &directory, size_
 
 TileStore::~TileStore() {}
 
-std::string TileStore::PathOf(size_t node) const {
-  return directory_ + "/node_" + std::to_string(node) + ".bin";
+std::string SpillFilePath(const std::string &directory, size_t node) {
+  return directory + "/node_" + std::to_string(node) + ".bin";
 }
+
+draco::Status ReadSpillFile(const std::string &path, uint64_t records, size_t max_records,
+                            const std::function<void(const SpillRecord *, size_t)> &visit) {
+  if (records == 0) return draco::OkStatus();
+  FILE *f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return IoError("cannot read the spill file '" + path + "'");
+  std::vector<SpillRecord> chunk(
+      std::max<size_t>(1, static_cast<size_t>(std::min<uint64_t>(max_records, records))));
+  uint64_t left = records;
+  while (left > 0) {
+    const size_t want = static_cast<size_t>(std::min<uint64_t>(left, chunk.size()));
+    const size_t got = std::fread(chunk.data(), sizeof(SpillRecord), want, f);
+    if (got != want) {
+      std::fclose(f);
+      return IoError("the spill file '" + path + "' is shorter than written");
+    }
+    visit(chunk.data(), got);
+    left -= got;
+  }
+  std::fclose(f);
+  return draco::OkStatus();
+}
+
+draco::StatusOr<std::vector<SpillRecord>> LoadSpillFile(const std::string &path,
+                                                        uint64_t records) {
+  std::vector<SpillRecord> all;
+  all.reserve(static_cast<size_t>(records));
+  DRACO_RETURN_IF_ERROR(ReadSpillFile(path, records, 1 << 16, [&all](const SpillRecord *r, size_t n) {
+    all.insert(all.end(), r, r + n);
+  }));
+  return all;
+}
+
+std::string TileStore::PathOf(size_t node) const { return SpillFilePath(directory_, node); }
 
 draco::Status TileStore::Append(size_t node, const SpillRecord &record) {
   std::vector<SpillRecord> &buffer = buffers_[node];
@@ -78,34 +112,11 @@ draco::Status TileStore::Flush() {
 draco::Status TileStore::ForEachChunk(
     size_t node, size_t max_records,
     const std::function<void(const SpillRecord *, size_t)> &visit) const {
-  if (written_[node] == 0) return draco::OkStatus();
-  const std::string path = PathOf(node);
-  FILE *f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) return IoError("cannot read the spill file '" + path + "'");
-  std::vector<SpillRecord> chunk(std::max<size_t>(1, std::min<uint64_t>(max_records,
-                                                                        written_[node])));
-  uint64_t left = written_[node];
-  while (left > 0) {
-    const size_t want = static_cast<size_t>(std::min<uint64_t>(left, chunk.size()));
-    const size_t got = std::fread(chunk.data(), sizeof(SpillRecord), want, f);
-    if (got != want) {
-      std::fclose(f);
-      return IoError("the spill file '" + path + "' is shorter than written");
-    }
-    visit(chunk.data(), got);
-    left -= got;
-  }
-  std::fclose(f);
-  return draco::OkStatus();
+  return ReadSpillFile(PathOf(node), written_[node], max_records, visit);
 }
 
 draco::StatusOr<std::vector<SpillRecord>> TileStore::Load(size_t node) const {
-  std::vector<SpillRecord> all;
-  all.reserve(static_cast<size_t>(written_[node]));
-  DRACO_RETURN_IF_ERROR(ForEachChunk(node, 1 << 16, [&all](const SpillRecord *r, size_t n) {
-    all.insert(all.end(), r, r + n);
-  }));
-  return all;
+  return LoadSpillFile(PathOf(node), written_[node]);
 }
 
 void TileStore::Remove() {

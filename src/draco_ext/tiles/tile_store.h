@@ -24,6 +24,15 @@ struct SpillRecord {
 static_assert(sizeof(SpillRecord) == 16, "spill records are 16 bytes");
 constexpr uint8_t kSpillMargin = 1;
 
+// The spill file of `node` in `directory` ("node_<N>.bin").
+std::string SpillFilePath(const std::string &directory, size_t node);
+// The first `records` records of the spill file at `path`, in chunks of at most `max_records`
+// (an error if the file is shorter); for any process that knows the counts (the plan's).
+draco::Status ReadSpillFile(const std::string &path, uint64_t records, size_t max_records,
+                            const std::function<void(const SpillRecord *, size_t)> &visit);
+draco::StatusOr<std::vector<SpillRecord>> LoadSpillFile(const std::string &path,
+                                                        uint64_t records);
+
 class TileStore {
  public:
   // `directory` is created (it must not hold spill files already); `buffer_bytes` bounds the

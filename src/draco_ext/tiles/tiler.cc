@@ -183,10 +183,6 @@ std::string PlanPath(const std::string &out_dir) { return WorkDir(out_dir) + "/p
 std::string ResultPath(const std::string &out_dir, int node) {
   return WorkDir(out_dir) + "/result_" + std::to_string(node) + ".json";
 }
-// The spill file TileStore writes for `node` (tile_store.cc, "node_<N>.bin").
-std::string SpillPath(const std::string &out_dir, size_t node) {
-  return WorkDir(out_dir) + "/node_" + std::to_string(node) + ".bin";
-}
 
 // Reads the spill files a TileStore wrote (and flushed), by the counts of the plan, from any
 // process that sees OUT_DIR.
@@ -196,38 +192,11 @@ class SpillReader {
 
   draco::Status ForEachChunk(size_t node, size_t max_records,
                              const std::function<void(const SpillRecord *, size_t)> &visit) const {
-    const uint64_t count = plan_.nodes[node].records;
-    if (count == 0) return draco::OkStatus();
-    const std::string path = SpillPath(out_dir_, node);
-    FILE *f = std::fopen(path.c_str(), "rb");
-    if (f == nullptr) {
-      return draco::Status(draco::Status::IO_ERROR, "cannot read the spill file '" + path + "'");
-    }
-    std::vector<SpillRecord> chunk(
-        std::max<size_t>(1, static_cast<size_t>(std::min<uint64_t>(max_records, count))));
-    uint64_t left = count;
-    while (left > 0) {
-      const size_t want = static_cast<size_t>(std::min<uint64_t>(left, chunk.size()));
-      const size_t got = std::fread(chunk.data(), sizeof(SpillRecord), want, f);
-      if (got != want) {
-        std::fclose(f);
-        return draco::Status(draco::Status::IO_ERROR,
-                             "the spill file '" + path + "' is shorter than written");
-      }
-      visit(chunk.data(), got);
-      left -= got;
-    }
-    std::fclose(f);
-    return draco::OkStatus();
+    return ReadSpillFile(SpillFilePath(WorkDir(out_dir_), node), plan_.nodes[node].records,
+                         max_records, visit);
   }
-
   draco::StatusOr<std::vector<SpillRecord>> Load(size_t node) const {
-    std::vector<SpillRecord> all;
-    all.reserve(static_cast<size_t>(plan_.nodes[node].records));
-    DRACO_RETURN_IF_ERROR(ForEachChunk(node, 1 << 16, [&all](const SpillRecord *r, size_t n) {
-      all.insert(all.end(), r, r + n);
-    }));
-    return all;
+    return LoadSpillFile(SpillFilePath(WorkDir(out_dir_), node), plan_.nodes[node].records);
   }
 
  private:
