@@ -140,10 +140,11 @@ void NeededLine(const uint8_t *pixels, int n, uint8_t *coefficients, std::vector
 }
 
 // Applies `line_op(in, mask_or_null, n, out)` to every row (pass_rows) or column of the region
-// width x height of a W-strided grid, in place.
+// width x height of a W-strided grid, in place. `mask` (or null) covers just that region, row
+// after row (stride `width`).
 template <typename T, typename LineOp>
 void ForEachLine(std::vector<T> *grid, int stride, int width, int height, bool rows,
-                 const std::vector<uint8_t> *mask, LineOp line_op) {
+                 const uint8_t *mask, LineOp line_op) {
   const int lines = rows ? height : width;
   const int n = rows ? width : height;
   const size_t step = rows ? 1 : static_cast<size_t>(stride);
@@ -157,12 +158,13 @@ void ForEachLine(std::vector<T> *grid, int stride, int width, int height, bool r
     if (rows) {
       T *line = grid->data() + first;
       std::copy(line, line + n, in.data());
-      line_op(in.data(), mask != nullptr ? mask->data() + first : nullptr, n, line);
+      line_op(in.data(), mask != nullptr ? mask + static_cast<size_t>(l) * width : nullptr, n,
+              line);
       continue;
     }
     for (int i = 0; i < n; ++i) in[i] = (*grid)[first + i * step];
     if (mask != nullptr) {
-      for (int i = 0; i < n; ++i) line_mask[i] = (*mask)[first + i * step];
+      for (int i = 0; i < n; ++i) line_mask[i] = mask[l + static_cast<size_t>(i) * width];
     }
     line_op(in.data(), mask != nullptr ? line_mask.data() : nullptr, n, out.data());
     for (int i = 0; i < n; ++i) (*grid)[first + i * step] = out[i];
@@ -176,10 +178,21 @@ Status CheckLayout(const WaveletLayout &layout, const std::vector<double> *value
   const size_t cells = values->size();
   if (layout.pixel_mask.size() != cells || layout.coefficient_mask.size() != cells ||
       (layout.mode == WaveletMode::kShapeAdaptive &&
-       layout.pass_masks.size() != 2 * layout.levels.size() + 1)) {
+       layout.pass_masks.size() != 2 * layout.levels.size())) {
     return InvalidArgument(std::string(what) + ": layout was not made by MakeWaveletLayout");
   }
+  for (size_t k = 1; k < layout.pass_masks.size(); ++k) {
+    const WaveletLevel &level = layout.levels[k / 2];
+    if (layout.pass_masks[k].size() != static_cast<size_t>(level.width) * level.height)
+      return InvalidArgument(std::string(what) + ": layout was not made by MakeWaveletLayout");
+  }
   return Status::Ok();
+}
+
+// The mask the 1-D pass `pass` (2 per level: rows, then columns) of a shape-adaptive layout
+// sees, over its level's region (WaveletLayout::pass_masks).
+const uint8_t *PassMask(const WaveletLayout &layout, size_t pass) {
+  return pass == 0 ? layout.pixel_mask.data() : layout.pass_masks[pass].data();
 }
 
 }  // namespace
@@ -250,20 +263,29 @@ StatusOr<WaveletLayout> MakeWaveletLayout(const std::vector<uint8_t> &mask, int 
 
   // Coefficient mask.
   if (mode == WaveletMode::kShapeAdaptive) {
-    layout.pass_masks.push_back(layout.pixel_mask);
+    // The mask through the passes, on the whole grid; each pass keeps the part it sees (its
+    // level's region; the first is the pixel mask itself), the end is the coefficient mask.
+    std::vector<uint8_t> work = layout.pixel_mask;
     for (const WaveletLevel &level : layout.levels) {
       for (const bool rows : {true, false}) {
-        std::vector<uint8_t> next = layout.pass_masks.back();
+        std::vector<uint8_t> region;
+        if (!layout.pass_masks.empty() || !rows) {
+          region.resize(static_cast<size_t>(level.width) * level.height);
+          for (int y = 0; y < level.height; ++y) {
+            std::copy_n(work.begin() + static_cast<size_t>(y) * width, level.width,
+                        region.begin() + static_cast<size_t>(y) * level.width);
+          }
+        }
+        layout.pass_masks.push_back(std::move(region));
         if (rows ? level.rows : level.columns) {
-          ForEachLine(&next, width, level.width, level.height, rows, nullptr,
+          ForEachLine(&work, width, level.width, level.height, rows, nullptr,
                       [](const uint8_t *in, const uint8_t *, int n, uint8_t *out) {
                         LazyLine(in, n, out);
                       });
         }
-        layout.pass_masks.push_back(std::move(next));
       }
     }
-    layout.coefficient_mask = layout.pass_masks.back();
+    layout.coefficient_mask = std::move(work);
   } else {
     layout.coefficient_mask = layout.pixel_mask;
     std::vector<uint8_t> flags(layout.levels.empty() ? 0 : std::max(width, height));
@@ -298,11 +320,11 @@ Status ForwardWavelet(const WaveletLayout &layout, std::vector<double> *values) 
     const WaveletLevel &level = layout.levels[l];
     if (level.rows) {
       ForEachLine(values, layout.width, level.width, level.height, true,
-                  adaptive ? &layout.pass_masks[2 * l] : nullptr, forward);
+                  adaptive ? PassMask(layout, 2 * l) : nullptr, forward);
     }
     if (level.columns) {
       ForEachLine(values, layout.width, level.width, level.height, false,
-                  adaptive ? &layout.pass_masks[2 * l + 1] : nullptr, forward);
+                  adaptive ? PassMask(layout, 2 * l + 1) : nullptr, forward);
     }
   }
   for (size_t i = 0; i < v.size(); ++i) {
@@ -327,11 +349,11 @@ Status InverseWavelet(const WaveletLayout &layout, std::vector<double> *values) 
     const WaveletLevel &level = layout.levels[l];
     if (level.columns) {
       ForEachLine(values, layout.width, level.width, level.height, false,
-                  adaptive ? &layout.pass_masks[2 * l + 1] : nullptr, inverse);
+                  adaptive ? PassMask(layout, 2 * l + 1) : nullptr, inverse);
     }
     if (level.rows) {
       ForEachLine(values, layout.width, level.width, level.height, true,
-                  adaptive ? &layout.pass_masks[2 * l] : nullptr, inverse);
+                  adaptive ? PassMask(layout, 2 * l) : nullptr, inverse);
     }
   }
   for (size_t i = 0; i < v.size(); ++i) {

@@ -72,7 +72,8 @@ struct WaveletLayout {
   std::vector<Subband> subbands;          // coding order: LL, then coarsest to finest
   std::vector<uint8_t> subband_index;     // W x H: index into `subbands` of each position
   // kShapeAdaptive only: the mask seen by each 1-D pass, 2 per level (before rows, before
-  // columns), then the final one (= coefficient_mask).
+  // columns), each over its level's region only (levels[l].width x height, row by row); the
+  // first is left empty (it is pixel_mask), the mask after the last is coefficient_mask.
   std::vector<std::vector<uint8_t>> pass_masks;
 };
 
