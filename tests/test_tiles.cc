@@ -408,6 +408,39 @@ TEST(TilesBadInput, TruncatedInputLeavesNoTileset) {
   EXPECT_FALSE(fs::exists(dir + "/out/tiles"));
 }
 
+// A full disk, made by a file-size limit on the tool's process (ulimit -f; SIGXFSZ ignored, so
+// that a write past it fails as on a full disk): a write that fails stops the run with a clear
+// error, exit 1, and nothing in OUT_DIR, whether it is a spill file or tileset.json that fails.
+TEST(TilesBadInput, WriteFailuresLeaveNoTileset) {
+  const std::string dir = hftest::TempDir("tiles_disk_full");
+  WritePly(dir + "/in.ply", hftest::SamplePlane(1.0, 0.007, 0.0).points);
+  const std::string flags = " -bpp 3 -scale 1 -tile_points 600 -seams own -quiet";
+  auto whole = hftest::RunCommand(Tiles(dir + "/in.ply " + dir + "/whole" + flags));
+  ASSERT_EQ(whole.exit_code, 0) << whole.output;
+  const uintmax_t largest_spill_bound = 600 * 16 * 2;  // a leaf of 600 points, twice over
+  const uintmax_t tileset = fs::file_size(dir + "/whole/tileset.json");
+  ASSERT_GT(tileset, largest_spill_bound + 4096) << "the tileset must outgrow the spill files";
+  struct Case {
+    uintmax_t limit_bytes;
+    const char *fails;  // what the error names
+  };
+  for (const Case &c : {Case{4096, "spill file"}, Case{largest_spill_bound + 2048, "tileset.json"}}) {
+    SCOPED_TRACE(c.fails);
+    const std::string out = dir + "/out";
+    const auto run = hftest::RunCommand("trap '' 25; ulimit -f " +
+                                        std::to_string(c.limit_bytes / 512) + " || exit 99; " +
+                                        Tiles(dir + "/in.ply " + out + flags));
+    if (run.exit_code == 99) GTEST_SKIP() << "the shell cannot limit file sizes";
+    EXPECT_EQ(run.exit_code, 1) << run.output;
+    EXPECT_NE(run.output.find("disk full?"), std::string::npos) << run.output;
+    EXPECT_NE(run.output.find(c.fails), std::string::npos) << run.output;
+    EXPECT_FALSE(fs::exists(out + "/tileset.json"));
+    EXPECT_FALSE(fs::exists(out + "/tileset.json.tmp"));
+    EXPECT_FALSE(fs::exists(out + "/.work"));
+    EXPECT_FALSE(fs::exists(out + "/tiles"));
+  }
+}
+
 TEST(TilesBadInput, ClearErrors) {
   const std::string dir = hftest::TempDir("tiles_bad");
   WritePly(dir + "/in.ply", hftest::SamplePlane(1.0, 0.05, 0.0).points);
