@@ -390,11 +390,19 @@ struct QualityFigures {
 
 class QualityMeter {
  public:
-  QualityMeter(const hf::PointList &original, const hf::TriangleMeshDistance *mesh, int threads)
-      : mls_(hf::MetricsOptions().mls),
-        original_(original, mls_),
-        mesh_(mesh),
-        threads_(threads) {}
+  // `surface` (optional): the original's MLS surface made already (the encoder's analysis),
+  // used if it was made with the metric's options, instead of a second one (dragon: 16 MB).
+  QualityMeter(const hf::PointList &original, const hf::TriangleMeshDistance *mesh, int threads,
+               const hf::MlsSurface *surface = nullptr)
+      : mls_(hf::MetricsOptions().mls), mesh_(mesh), threads_(threads) {
+    if (surface != nullptr && &surface->points() == &original &&
+        hf::SameMlsSurface(surface->options(), mls_)) {
+      original_ = surface;
+    } else {
+      own_original_ = std::make_unique<hf::MlsSurface>(original, mls_);
+      original_ = own_original_.get();
+    }
+  }
   // Only the figures asked for are measured (the others are left -1): each is two surface
   // distances on the subsamples, most of an encode's time (bunny at 2 bpp: two thirds with
   // both figures for every grid candidate).
@@ -408,13 +416,14 @@ class QualityMeter {
                                       decoded_surface, threads_);
     if (want_mls) {
       const double forward_mls = hf::RmsSurfaceDistance(
-          decoded_surface, original_, hf::MlsSampling::kSurfaceSamples, threads_, nullptr, kSamples);
+          decoded_surface, *original_, hf::MlsSampling::kSurfaceSamples, threads_, nullptr,
+          kSamples);
       f.mls = std::max(forward_mls, reverse);
     }
     if (!want_points) return f;
     if (mesh_ == nullptr) {
       const double forward_points = hf::RmsSurfaceDistance(
-          decoded_surface, original_, hf::MlsSampling::kRawPoints, threads_, nullptr, kSamples);
+          decoded_surface, *original_, hf::MlsSampling::kRawPoints, threads_, nullptr, kSamples);
       f.points = std::max(forward_points, reverse);
       return f;
     }
@@ -436,7 +445,8 @@ class QualityMeter {
   // all 110,000 samples: E_rms 1.062 where 40,000 said 1.024).
   static constexpr size_t kReverseSamples = size_t{1} << 17;
   hf::MlsOptions mls_;
-  hf::MlsSurface original_;
+  std::unique_ptr<hf::MlsSurface> own_original_;
+  const hf::MlsSurface *original_ = nullptr;
   const hf::TriangleMeshDistance *mesh_;
   int threads_;
   // The original's side of each distance is the same for every candidate: sampled once, when
@@ -444,7 +454,7 @@ class QualityMeter {
   const hf::SurfaceSampleSet &OriginalSamples(hf::MlsSampling sampling) const {
     const int k = sampling == hf::MlsSampling::kSurfaceSamples ? 0 : 1;
     std::call_once(sampled_[k], [&] {
-      samples_[k] = hf::SampleSurface(original_, sampling, threads_,
+      samples_[k] = hf::SampleSurface(*original_, sampling, threads_,
                                       mesh_ == nullptr ? kReverseSamples : kSamples);
     });
     return samples_[k];
@@ -1368,7 +1378,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   if (!analysis_or.ok()) return ToDracoStatus(analysis_or.status());
   const std::unique_ptr<hf::SurfaceAnalysis> analysis = std::move(analysis_or).value();
   in.codec.geometry.analysis = analysis.get();
-  const QualityMeter meter(in.points, in.mesh.get(), options.threads);
+  const QualityMeter meter(in.points, in.mesh.get(), options.threads, analysis->surface.get());
   const bool points_metric =
       options.quality_metric == HeightFieldEncoderOptions::QualityMetric::kPoints;
   struct Candidate {

@@ -48,6 +48,17 @@ struct MlsOptions {
   int threads = 0;  // for the precomputation in the constructor; <= 0 = all cores
 };
 
+// Whether surfaces of the same points made with `a` and with `b` are the same surface (every
+// option but `threads`, which does not change the result).
+inline bool SameMlsSurface(const MlsOptions &a, const MlsOptions &b) {
+  static_assert(sizeof(MlsOptions) == 72, "a new MlsOptions field: compare it here");
+  return a.spacing_neighbours == b.spacing_neighbours && a.kernel_scale == b.kernel_scale &&
+         a.support == b.support && a.fit_neighbours == b.fit_neighbours &&
+         a.min_neighbours == b.min_neighbours && a.max_kernel_growth == b.max_kernel_growth &&
+         a.max_iterations == b.max_iterations && a.tolerance == b.tolerance &&
+         a.loose_tolerance == b.loose_tolerance;
+}
+
 struct MlsProjection {
   Vec3 point = Vec3::Zero();   // the projection P(q) on the MLS surface
   Vec3 normal = Vec3::Zero();  // unit surface normal at `point` (sign arbitrary)
