@@ -92,8 +92,8 @@ endif()
 hfdraco_add_test(test_heightfield_codec test_heightfield_codec.cc util/draco_fixtures.cc LIBS hfdraco)
 hfdraco_add_test(test_colour_coding test_colour_coding.cc util/draco_fixtures.cc LIBS hfdraco)
 hfdraco_add_test(test_heightfield_tools test_heightfield_tools.cc util/draco_fixtures.cc LIBS hfdraco)
-add_dependencies(test_heightfield_tools hfdraco_encoder hfdraco_decoder hfdraco_metrics hfdraco_bench
-                 hfdraco_make_surface)
+add_dependencies(test_heightfield_tools hfdraco_encoder hfdraco_decoder hfdraco_metrics
+                 hfdraco_bench hfdraco_make_surface)
 # Progress (issue 12): the tools' progress printer and the encoder's progress callback.
 if(TARGET hfdraco_tool_progress)
   hfdraco_add_test(test_progress test_progress.cc util/draco_fixtures.cc

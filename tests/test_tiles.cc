@@ -424,7 +424,8 @@ TEST(TilesBadInput, WriteFailuresLeaveNoTileset) {
     uintmax_t limit_bytes;
     const char *fails;  // what the error names
   };
-  for (const Case &c : {Case{4096, "spill file"}, Case{largest_spill_bound + 2048, "tileset.json"}}) {
+  const Case cases[] = {{4096, "spill file"}, {largest_spill_bound + 2048, "tileset.json"}};
+  for (const Case &c : cases) {
     SCOPED_TRACE(c.fails);
     const std::string out = dir + "/out";
     const auto run = hftest::RunCommand("trap '' 25; ulimit -f " +

@@ -87,7 +87,9 @@ bool HeightFieldPointCloudDecoder::DecodeAllAttributes() {
         colour_buffer.Init(buffer()->data_head() + position_bytes, size - position_bytes,
                            buffer()->bitstream_version());
         bool position_ok = false;
-        beside_colour_ = [&] { position_ok = decoders_[position_decoder_]->DecodeAttributes(buffer()); };
+        beside_colour_ = [&] {
+          position_ok = decoders_[position_decoder_]->DecodeAttributes(buffer());
+        };
         const bool colour_ok = decoders_[colour_decoder_]->DecodeAttributes(&colour_buffer);
         // Not taken (a colour decoder that failed before its section): run here.
         if (std::function<void()> positions = TakeBesideColour()) positions();

@@ -70,7 +70,8 @@ Status DecodeColourSection(const GeometrySection &geometry, size_t layer_points,
     stream_planes[s] = ColourStreamPlanes(header.version, s, n);
     for (const size_t k : stream_planes[s]) {
       layouts[s].push_back(&geometry.layouts[k / 3]);
-      plans[s].push_back({header.planes[k].max_exponent, static_cast<int>(header.planes[k].passes)});
+      plans[s].push_back(
+          {header.planes[k].max_exponent, static_cast<int>(header.planes[k].passes)});
     }
     stream_present[s] = present > stream_offset[s] ? std::min<size_t>(present - stream_offset[s],
                                                                        header.stream_bytes[s])

@@ -65,9 +65,9 @@ draco::StatusOr<std::vector<SpillRecord>> LoadSpillFile(const std::string &path,
                                                         uint64_t records) {
   std::vector<SpillRecord> all;
   all.reserve(static_cast<size_t>(records));
-  DRACO_RETURN_IF_ERROR(ReadSpillFile(path, records, 1 << 16, [&all](const SpillRecord *r, size_t n) {
-    all.insert(all.end(), r, r + n);
-  }));
+  DRACO_RETURN_IF_ERROR(
+      ReadSpillFile(path, records, 1 << 16,
+                    [&all](const SpillRecord *r, size_t n) { all.insert(all.end(), r, r + n); }));
   return all;
 }
 

@@ -146,8 +146,10 @@ class SignificanceContexts {
         const int py = pb.y0 + std::min(pb.height - 1, y * pb.height / band.height);
         p.row_offset[y] = static_cast<int32_t>(static_cast<size_t>(py) * layout.width);
       }
-      for (int x = 0; x < band.width; ++x)
-        p.column[x] = static_cast<int32_t>(pb.x0 + std::min(pb.width - 1, x * pb.width / band.width));
+      for (int x = 0; x < band.width; ++x) {
+        p.column[x] =
+            static_cast<int32_t>(pb.x0 + std::min(pb.width - 1, x * pb.width / band.width));
+      }
     }
   }
 
