@@ -184,6 +184,7 @@ void DecodeSignificancePass(const WaveletLayout &layout, PatchDecoder *d, PassSc
     const Subband &band = layout.subbands[b];
     const int y_end = band.y0 + band.height;
     uint32_t remaining = d->pending[b];  // to visit in this pass
+    const int32_t *parent_columns = contexts.ParentColumns(b);  // null for the LL band
     uint32_t newly = 0;
     int y = band.y0, c = 0;  // where the estimates stop being needed
     if (remaining > 0) {
@@ -194,7 +195,6 @@ void DecodeSignificancePass(const WaveletLayout &layout, PatchDecoder *d, PassSc
         double p1 = 0.0;
         int last_significant = -1;  // of the row's coded positions
         const int32_t parent_row = contexts.ParentRowOffset(b, y - band.y0);
-        const int32_t *parent_columns = contexts.ParentColumns(b);
         // No coded position before the span's start or after its end: the estimates only
         // decay and collect there, without branches.
         const int span_begin = spans[y - band.y0].first, span_end = spans[y - band.y0].second;

@@ -269,7 +269,7 @@ StatusOr<WaveletLayout> MakeWaveletLayout(const std::vector<uint8_t> &mask, int 
     for (const WaveletLevel &level : layout.levels) {
       for (const bool rows : {true, false}) {
         std::vector<uint8_t> region;
-        if (!layout.pass_masks.empty() || !rows) {
+        if (!layout.pass_masks.empty()) {  // not the first pass
           region.resize(static_cast<size_t>(level.width) * level.height);
           for (int y = 0; y < level.height; ++y) {
             std::copy_n(work.begin() + static_cast<size_t>(y) * width, level.width,
