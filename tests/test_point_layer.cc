@@ -247,9 +247,10 @@ TEST(PointLayerChoice, OverTheCapCellsGrowBeforePointsAreLeftOut) {
   const double lambda = 1048576.0;  // cells of 2^-7 (8 / sqrt(lambda))
   ASSERT_EQ(hf::LayerStepExponent(lambda, full.stream), -7);
 
+  const hf::UncoveredPoints uncovered =
+      hf::FindUncoveredPoints(input, full.patches, resampled, patch_of_point, 2);
   auto choose = [&](size_t max_bytes) {
-    auto choice = hf::ChoosePointLayer(full.stream, input, full.patches, resampled,
-                                       patch_of_point, lambda, max_bytes, 2);
+    auto choice = hf::ChoosePointLayer(full.stream, input, uncovered, lambda, max_bytes);
     EXPECT_TRUE(choice.ok()) << choice.status().message();
     return choice.ok() ? std::move(choice).value() : hf::PointLayerChoice();
   };

@@ -817,6 +817,21 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     hf::PositionSection section;
   };
   std::vector<AllocationMemo> allocations;  // of the fields in use (each assigned once)
+  struct UncoveredMemo {
+    const hf::PreparedHeightField *prepared;
+    hf::UncoveredPoints uncovered;
+  };
+  std::vector<UncoveredMemo> uncovered_memos;  // likewise
+  // A field slot about to be assigned again: what was remembered of it is forgotten.
+  auto forget = [&](const hf::PreparedHeightField *slot) {
+    allocations.erase(std::remove_if(allocations.begin(), allocations.end(),
+                                     [&](const AllocationMemo &m) { return m.prepared == slot; }),
+                      allocations.end());
+    uncovered_memos.erase(
+        std::remove_if(uncovered_memos.begin(), uncovered_memos.end(),
+                       [&](const UncoveredMemo &m) { return m.prepared == slot; }),
+        uncovered_memos.end());
+  };
   auto cut = [&]() -> draco::Status {
     geometry_bytes = prepared->geometry_section;
     geometry_bytes.insert(geometry_bytes.end(), layer.section.begin(), layer.section.end());
@@ -885,9 +900,18 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     const size_t max_bytes = lossless || quality_target
                                  ? SIZE_MAX
                                  : static_cast<size_t>(0.5 * position_budget);
-    auto layer_or = hf::ChoosePointLayer(prepared->stream, points, prepared->patches, resampled,
-                                         patch_of_point, lossless ? 0.0 : section.lambda,
-                                         max_bytes, options.threads, step_offset);
+    // The uncovered points depend on the patches only: found once per patch set.
+    const UncoveredMemo *memo = nullptr;
+    for (const UncoveredMemo &m : uncovered_memos)
+      if (m.prepared == prepared) memo = &m;
+    if (memo == nullptr) {
+      uncovered_memos.push_back({prepared, hf::FindUncoveredPoints(points, prepared->patches,
+                                                                   resampled, patch_of_point,
+                                                                   options.threads)});
+      memo = &uncovered_memos.back();
+    }
+    auto layer_or = hf::ChoosePointLayer(prepared->stream, points, memo->uncovered,
+                                         lossless ? 0.0 : section.lambda, max_bytes, step_offset);
     if (!layer_or.ok()) return ToDracoStatus(layer_or.status());
     return std::move(layer_or).value();
   };
@@ -1030,9 +1054,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       Outcome current = keep();
       hf::PreparedHeightField *slot = best_reduced == &reduced[0] ? &reduced[1] : &reduced[0];
       // The slot's earlier field is gone: so are the cuts remembered for it.
-      allocations.erase(std::remove_if(allocations.begin(), allocations.end(),
-                                       [&](const AllocationMemo &m) { return m.prepared == slot; }),
-                        allocations.end());
+      forget(slot);
       auto reduced_or = hf::DropPatches(full, drop);
       if (!reduced_or.ok()) return ToDracoStatus(reduced_or.status());
       *slot = std::move(reduced_or).value();
@@ -1064,9 +1086,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     // The set not kept is freed for the trials below (autzen_lidar at 8 bpp: peak 389 -> 368 MB).
     for (hf::PreparedHeightField &r : reduced) {
       if (&r == prepared) continue;
-      allocations.erase(std::remove_if(allocations.begin(), allocations.end(),
-                                       [&](const AllocationMemo &m) { return m.prepared == &r; }),
-                        allocations.end());
+      forget(&r);
       r = hf::PreparedHeightField();
     }
   }

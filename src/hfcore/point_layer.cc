@@ -11,14 +11,6 @@
 #include "hfcore/parallel.h"
 
 namespace hf {
-namespace {
-
-struct Uncovered {
-  uint32_t index;
-  double sq_dist;  // to the nearest resampled point
-};
-
-}  // namespace
 
 int LayerStepExponent(double lambda, const StreamHeader &stream) {
   if (!(lambda > 0)) return stream.height_min_exponent;
@@ -26,12 +18,9 @@ int LayerStepExponent(double lambda, const StreamHeader &stream) {
   return static_cast<int>(std::max(-128.0, std::min(127.0, e)));
 }
 
-StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const PointList &input,
-                                            const PatchSet &patches, const PointList &resampled,
-                                            const std::vector<uint32_t> &patch_of_point,
-                                            double lambda, size_t max_bytes, int threads,
-                                            int step_offset) {
-  PointLayerChoice choice;
+UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patches,
+                                    const PointList &resampled,
+                                    const std::vector<uint32_t> &patch_of_point, int threads) {
   // Candidates: farther than a cell from the nearest patch point.
   std::vector<double> sq_dist(input.size(), 0.0), cell(input.size(), 0.0);
   std::vector<uint8_t> candidate(input.size(), 1);
@@ -45,9 +34,10 @@ StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const Po
       candidate[i] = nb.sq_dist > h * h;
     });
   }
-  std::vector<Uncovered> uncovered;
+  UncoveredPoints out;
+  std::vector<UncoveredPoints::Point> &uncovered = out.points;
   for (size_t i = 0; i < input.size(); ++i)
-    if (candidate[i]) uncovered.push_back({static_cast<uint32_t>(i), sq_dist[i]});
+    if (candidate[i]) uncovered.push_back({static_cast<uint32_t>(i), sq_dist[i], cell[i]});
   // What leaving a point out costs is its distance to the surface the decoded points define
   // (their MLS surface, as the metrics measure it), not to the nearest of them: across a gap
   // between cells, a tilted grid or a hole the surface spans anyway, that is much less. A
@@ -67,14 +57,23 @@ StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const Po
       uncovered[k].sq_dist = std::min(uncovered[k].sq_dist, (proj.point - q).squaredNorm());
     });
     uncovered.erase(std::remove_if(uncovered.begin(), uncovered.end(),
-                                   [&](const Uncovered &u) {
-                                     return u.sq_dist <= cell[u.index] * cell[u.index];
+                                   [&](const UncoveredPoints::Point &u) {
+                                     return u.sq_dist <= u.cell * u.cell;
                                    }),
                     uncovered.end());
   }
+  return out;
+}
+
+StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const PointList &input,
+                                            const UncoveredPoints &uncovered_points,
+                                            double lambda, size_t max_bytes, int step_offset) {
+  PointLayerChoice choice;
+  // Sorted below: a copy.
+  std::vector<UncoveredPoints::Point> uncovered = uncovered_points.points;
   choice.uncovered = uncovered.size();
   BoundingBox box;
-  for (const Uncovered &u : uncovered) {
+  for (const UncoveredPoints::Point &u : uncovered) {
     if (&u == &uncovered.front()) box.min = box.max = input[u.index];
     box.min = box.min.cwiseMin(input[u.index]);
     box.max = box.max.cwiseMax(input[u.index]);
@@ -106,7 +105,9 @@ StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const Po
         std::max(4.0, std::log2(std::max(2.0, cells / static_cast<double>(uncovered.size()))) + 2.0);
     // Most gain first, so that a cap keeps the points that matter most.
     std::stable_sort(uncovered.begin(), uncovered.end(),
-                     [](const Uncovered &a, const Uncovered &b) { return a.sq_dist > b.sq_dist; });
+                     [](const UncoveredPoints::Point &a, const UncoveredPoints::Point &b) {
+                       return a.sq_dist > b.sq_dist;
+                     });
     size_t keep = uncovered.size();
     // Over the cap, the cells first grow (up to two octaves, each about 3 bits less per
     // point): a point left out costs its whole distance, which for the points of small
@@ -117,7 +118,7 @@ StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const Po
     for (int round = 0; round < 6 + kMaxCoarsening; ++round) {
       chosen.clear();
       for (size_t k = 0; k < keep; ++k) {
-        const Uncovered &u = uncovered[k];
+        const UncoveredPoints::Point &u = uncovered[k];
         if (lambda <= 0 || lambda * (u.sq_dist - quantization_sq) > bits_per_point)
           chosen.push_back(input[u.index]);
       }

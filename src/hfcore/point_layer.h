@@ -41,17 +41,32 @@ struct PointLayerChoice {
   double bits_per_point = 0;     // of the layer, per decoded point
 };
 
+// The input points the patches leave uncovered (above), each with its squared distance to
+// the decoded surface and its nearest patch's cell side. They depend on the patches only, not
+// on the cut, so a caller that tries several cuts of one patch set finds them once.
+struct UncoveredPoints {
+  struct Point {
+    uint32_t index;  // into the input
+    double sq_dist;  // to the nearest resampled point or, if nearer, their MLS surface
+    double cell;     // cell side of the nearest resampled point's patch
+  };
+  std::vector<Point> points;
+};
+
 // `resampled` are the patches' points in ReconstructPoints order, `patch_of_point` their
-// patches. `lambda` is the cut's bits per unit of squared error (0: lossless). The layer
+// patches.
+UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patches,
+                                    const PointList &resampled,
+                                    const std::vector<uint32_t> &patch_of_point, int threads);
+
+// `uncovered` as FindUncoveredPoints gives them for the patches of the cut. `lambda` is the cut's bits per unit of squared error (0: lossless). The layer
 // takes at most `max_bytes`: lambda is the price of the last wavelet bit, and a layer that
 // takes much of the wavelet budget would raise it. Over that, its cells grow first (up to two
 // octaves), then the points of least gain are left out.
 // `step_offset` octaves are added to the cell side the price gives (-1: twice as fine).
 StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const PointList &input,
-                                            const PatchSet &patches, const PointList &resampled,
-                                            const std::vector<uint32_t> &patch_of_point,
-                                            double lambda, size_t max_bytes, int threads,
-                                            int step_offset = 0);
+                                            const UncoveredPoints &uncovered, double lambda,
+                                            size_t max_bytes, int step_offset = 0);
 
 }  // namespace hf
 
