@@ -83,6 +83,8 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
   std::vector<uint32_t> projections(cells, 0);
   std::vector<uint8_t> approximate(cells, 0), snapped(cells, 0);
   const bool use_mesh = mesh != nullptr && !mesh->empty();
+  const double start_tolerance =
+      use_mesh ? std::max(tolerance, options.mesh_start_tolerance * frame.cell_size) : tolerance;
   const double mesh_tolerance = 1e-9 * bbox_diagonal;
   // How far from the MLS height a line crossing of the mesh is still this cell's sample.
   const double line_reach = std::max(density, 2.0 * frame.cell_size);
@@ -121,9 +123,12 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
         if (!proj.ok || !IsFinite(proj.point) || !IsFinite(proj.normal)) break;
         const Vec3 offset = proj.point - x;
         const double offset_length = offset.norm();
-        if (offset_length <= tolerance) {
+        if (offset_length <= start_tolerance) {
           result = CellOutcome::kResampled;
           surface_normal = proj.normal;
+          const double dn = axis.dot(proj.normal);
+          if (offset_length > tolerance && std::abs(dn) >= min_crossing)
+            h += offset.dot(proj.normal) / dn;
           break;
         }
         if (offset_length < best_offset) {
