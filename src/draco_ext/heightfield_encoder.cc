@@ -986,10 +986,15 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       own_meter = std::make_unique<QualityMeter>(points, in.mesh.get(), options.threads);
       meter = own_meter.get();
     }
-    hf::PointList all = decoded_points;
-    all.insert(all.end(), layer.decoded.begin(), layer.decoded.end());
+    // The layer's points are appended for the measure and taken off again: a copy of all the
+    // decoded points would stand beside the meter's surface of them at the encoder's peak
+    // (24 bytes per decoded point).
+    const size_t patch_points = decoded_points.size();
+    decoded_points.reserve(patch_points + layer.decoded.size());  // exactly, not doubled
+    decoded_points.insert(decoded_points.end(), layer.decoded.begin(), layer.decoded.end());
     const bool mesh_points = points_metric && in.mesh != nullptr;
-    const QualityFigures f = meter->Measure(all, !mesh_points, mesh_points);
+    const QualityFigures f = meter->Measure(decoded_points, !mesh_points, mesh_points);
+    decoded_points.resize(patch_points);
     return mesh_points ? f.points : f.mls;
   };
   const char *measure_name = points_metric && in.mesh != nullptr ? "points" : "E_rms";
