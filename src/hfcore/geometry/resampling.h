@@ -6,9 +6,9 @@
 // tangent plane at the projection, repeat (a Newton iteration). The start is the intersection
 // of the line with the tangent plane of the nearest cluster point (in projection), so that the
 // iteration finds the sheet the cluster samples and not another one above or below it. A cell
-// is accepted when |x(h) - P(x(h))| <= tolerance * d_B (with a reference mesh, when near enough
-// to start the walk onto the mesh, which then sets the height). Cells are removed from the mask when
-// the iteration does not converge or becomes non-finite, when the point ends far from every
+// is accepted when |x(h) - P(x(h))| <= tolerance * d_B (with a reference mesh: when near enough
+// to start the walk onto the mesh, which then sets the height). Cells are removed from the mask
+// when the iteration does not converge or becomes non-finite, when the point ends far from every
 // cluster point (outside the patch), or when the surface there faces away from the patch axis
 // by more than max_normal_angle_degrees (the line went round a crease onto a side or back face:
 // no longer a height field over this plane).
@@ -36,8 +36,8 @@ struct ResamplingOptions {
   double approximate_tolerance = 1e-5;
   // With a reference mesh the MLS height only starts the walk along the cell's line onto the
   // mesh, which sets the height: a projection this close (times the cell side) is near enough
-  // to start it, one Newton step further, instead of iterating to `tolerance` (dragon: 2.1
-  // projections per cell -> 1.x, the same cells on the mesh).
+  // to start it, one Newton step further, instead of iterating to `tolerance` (dragon at 2 bpp:
+  // 2.11 projections per cell -> 1.24, the same error to the mesh).
   double mesh_start_tolerance = 0.02;
   // A resampled point farther than this times mu from every cluster point left the patch.
   double max_distance_factor = 2.5;
