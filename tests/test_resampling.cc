@@ -468,6 +468,57 @@ TEST(Resampling, CellsLandOnTheMeshWhereTheMlsSurfaceMissesIt) {
   }
 }
 
+// With a mesh the MLS height only starts the walk onto the mesh, so the iteration stops at
+// mesh_start_tolerance (a fiftieth of a cell) instead of 1e-6 d_B: fewer projections, and the
+// same cells at the same heights (on the mesh, to its walk's tolerance).
+TEST(Resampling, AgainstAMeshTheMlsIterationStopsEarlyWithTheSameCells) {
+  hf::TriangleMesh mesh;
+  const int n = 41;
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const double x = 0.025 * i, y = 0.025 * j;
+      mesh.vertices.emplace_back(x, y, 0.08 * std::sin(4.0 * x) * std::cos(3.0 * y));
+    }
+  }
+  for (uint32_t j = 0; j + 1 < n; ++j) {
+    for (uint32_t i = 0; i + 1 < n; ++i) {
+      const uint32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
+      mesh.faces.push_back({a, b, d});
+      mesh.faces.push_back({a, d, c});
+    }
+  }
+  const auto distance = hf::TriangleMeshDistance::Build(mesh);
+  ASSERT_TRUE(distance.ok());
+  const PointList &points = mesh.vertices;
+  const PointList normals(points.size(), Vec3(0, 0, 1));
+  std::vector<uint32_t> cluster(points.size());
+  for (uint32_t i = 0; i < cluster.size(); ++i) cluster[i] = i;
+  const hf::MlsSurface surface(points);
+  hf::PatchFrame f;
+  f.origin = Vec3(0.1, 0.1, 0.0);
+  f.cell_size = 0.02;
+  f.width = f.height = 40;
+  const std::vector<uint8_t> all(f.cell_count(), 1);
+  const double diagonal = hf::ComputeBoundingBox(points).diagonal();
+  hf::ResamplingOptions exact;
+  exact.mesh_start_tolerance = 0.0;
+  auto early = hf::ResamplePatch(f, all, surface, points, normals, cluster, 0.025, diagonal, {},
+                                 2, &distance.value());
+  auto full = hf::ResamplePatch(f, all, surface, points, normals, cluster, 0.025, diagonal, exact,
+                                2, &distance.value());
+  ASSERT_TRUE(early.ok() && full.ok());
+  const hf::ResampledGrid &a = early.value(), &b = full.value();
+  EXPECT_GT(a.counts.resampled, f.cell_count() * 9 / 10);
+  EXPECT_EQ(a.mask, b.mask);
+  EXPECT_EQ(a.counts.on_mesh, a.counts.resampled);
+  // Here 1.78 against 1.97 projections per cell (dragon at 2 bpp: 1.24 against 2.11).
+  EXPECT_LT(a.counts.projections, b.counts.projections * 19 / 20);
+  for (size_t c = 0; c < f.cell_count(); ++c) {
+    if (!a.mask[c]) continue;
+    EXPECT_NEAR(a.heights[c], b.heights[c], 1e-8 * diagonal) << c;
+  }
+}
+
 TEST(Resampling, InconsistentArgumentsAreErrors) {
   const auto plane = hftest::SamplePlane(1.0, 0.05, 0.0);
   const hf::MlsSurface surface(plane.points);

@@ -59,10 +59,11 @@ UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patc
                                     const PointList &resampled,
                                     const std::vector<uint32_t> &patch_of_point, int threads);
 
-// `uncovered` as FindUncoveredPoints gives them for the patches of the cut. `lambda` is the cut's bits per unit of squared error (0: lossless). The layer
-// takes at most `max_bytes`: lambda is the price of the last wavelet bit, and a layer that
-// takes much of the wavelet budget would raise it. Over that, its cells grow first (up to two
-// octaves), then the points of least gain are left out.
+// `uncovered` as FindUncoveredPoints gives them for the patches of the cut. `lambda` is the
+// cut's bits per unit of squared error (0: lossless). The layer takes at most `max_bytes`:
+// lambda is the price of the last wavelet bit, and a layer that takes much of the wavelet
+// budget would raise it. Over that, its cells grow first (up to two octaves), then the points
+// of least gain are left out.
 // `step_offset` octaves are added to the cell side the price gives (-1: twice as fine).
 StatusOr<PointLayerChoice> ChoosePointLayer(const StreamHeader &stream, const PointList &input,
                                             const UncoveredPoints &uncovered, double lambda,
