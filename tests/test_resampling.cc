@@ -1,6 +1,7 @@
 // Resampling and the whole geometry pipeline (BuildHeightFields) on generated surfaces.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 
 #include <gtest/gtest.h>
@@ -417,45 +418,74 @@ TEST(Resampling, DropsCellsOutsideTheSurface) {
   }
 }
 
+// An n x n grid mesh, vertices `spacing` apart at heights height(i, j), with what
+// ResamplePatch needs around it: the mesh's distance, the vertices as one cluster with up
+// normals, and their MLS surface. Not copyable: the surface refers to the vertices.
+struct GridMeshScene {
+  GridMeshScene(int n, double spacing, const std::function<double(int, int)> &height)
+      : mesh(GridMesh(n, spacing, height)),
+        distance(hf::TriangleMeshDistance::Build(mesh)),
+        normals(mesh.vertices.size(), Vec3(0, 0, 1)),
+        cluster(mesh.vertices.size()),
+        surface(mesh.vertices),
+        spacing(spacing),
+        diagonal(hf::ComputeBoundingBox(mesh.vertices).diagonal()) {
+    for (uint32_t i = 0; i < cluster.size(); ++i) cluster[i] = i;
+  }
+  GridMeshScene(const GridMeshScene &) = delete;
+
+  static hf::TriangleMesh GridMesh(int n, double spacing,
+                                   const std::function<double(int, int)> &height) {
+    hf::TriangleMesh m;
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) m.vertices.emplace_back(spacing * i, spacing * j, height(i, j));
+    }
+    for (uint32_t j = 0; j + 1 < uint32_t(n); ++j) {
+      for (uint32_t i = 0; i + 1 < uint32_t(n); ++i) {
+        const uint32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
+        m.faces.push_back({a, b, d});
+        m.faces.push_back({a, d, c});
+      }
+    }
+    return m;
+  }
+
+  // Every cell of `frame`, on the MLS surface alone or against the mesh, on 2 threads.
+  hf::StatusOr<hf::ResampledGrid> Resample(const hf::PatchFrame &frame, bool against_mesh,
+                                           const hf::ResamplingOptions &options = {}) const {
+    const std::vector<uint8_t> all(frame.cell_count(), 1);
+    return hf::ResamplePatch(frame, all, surface, mesh.vertices, normals, cluster, spacing,
+                             diagonal, options, 2, against_mesh ? &distance.value() : nullptr);
+  }
+
+  const hf::TriangleMesh mesh;
+  const hf::StatusOr<hf::TriangleMeshDistance> distance;
+  const PointList normals;
+  std::vector<uint32_t> cluster;
+  const hf::MlsSurface surface;
+  const double spacing, diagonal;
+};
+
 // A coarse mesh with a sharp ridge: the MLS surface of its vertices rounds the ridge off by
 // more than half a cell, so the Newton steps onto the closest triangle are refused there; the
 // line's crossing of the mesh still puts every kept cell on the mesh, and no more cells are
 // lost than without the mesh.
 TEST(Resampling, CellsLandOnTheMeshWhereTheMlsSurfaceMissesIt) {
-  hf::TriangleMesh mesh;
-  const int n = 11;
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) mesh.vertices.emplace_back(0.1 * i, 0.1 * j, i == 5 ? 0.1 : 0.0);
-  }
-  for (uint32_t j = 0; j + 1 < n; ++j) {
-    for (uint32_t i = 0; i + 1 < n; ++i) {
-      const uint32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
-      mesh.faces.push_back({a, b, d});
-      mesh.faces.push_back({a, d, c});
-    }
-  }
-  const auto distance = hf::TriangleMeshDistance::Build(mesh);
-  ASSERT_TRUE(distance.ok());
-  const PointList &points = mesh.vertices;
-  const PointList normals(points.size(), Vec3(0, 0, 1));
-  std::vector<uint32_t> cluster(points.size());
-  for (uint32_t i = 0; i < cluster.size(); ++i) cluster[i] = i;
-  const hf::MlsSurface surface(points);
+  const GridMeshScene scene(11, 0.1, [](int i, int) { return i == 5 ? 0.1 : 0.0; });
+  ASSERT_TRUE(scene.distance.ok());
+  const hf::TriangleMeshDistance &distance = scene.distance.value();
   hf::PatchFrame f;
   f.origin = Vec3(0.1, 0.1, 0.0);
   f.cell_size = 0.02;
   f.width = f.height = 40;  // [0.1, 0.9]^2: away from the mesh's outer border
-  const std::vector<uint8_t> all(f.cell_count(), 1);
-  const double diagonal = hf::ComputeBoundingBox(points).diagonal();
-  auto on_mls = hf::ResamplePatch(f, all, surface, points, normals, cluster, 0.1, diagonal, {}, 2);
-  auto on_mesh = hf::ResamplePatch(f, all, surface, points, normals, cluster, 0.1, diagonal, {}, 2,
-                                   &distance.value());
+  auto on_mls = scene.Resample(f, false);
+  auto on_mesh = scene.Resample(f, true);
   ASSERT_TRUE(on_mls.ok() && on_mesh.ok());
   double mls_worst = 0.0;
   for (size_t c = 0; c < f.cell_count(); ++c) {
     if (!on_mls.value().mask[c]) continue;
     const int i = int(c % f.width), j = int(c / f.width);
-    mls_worst = std::max(mls_worst, distance.value().Distance(f.PointAt(i, j, on_mls.value().heights[c])));
+    mls_worst = std::max(mls_worst, distance.Distance(f.PointAt(i, j, on_mls.value().heights[c])));
   }
   EXPECT_GT(mls_worst, 0.5 * f.cell_size);  // the case the crossings are for
   const hf::ResampledGrid &grid = on_mesh.value();
@@ -464,7 +494,7 @@ TEST(Resampling, CellsLandOnTheMeshWhereTheMlsSurfaceMissesIt) {
   for (size_t c = 0; c < f.cell_count(); ++c) {
     if (!grid.mask[c]) continue;
     const int i = int(c % f.width), j = int(c / f.width);
-    EXPECT_LT(distance.value().Distance(f.PointAt(i, j, grid.heights[c])), 1e-9) << i << "," << j;
+    EXPECT_LT(distance.Distance(f.PointAt(i, j, grid.heights[c])), 1e-9) << i << "," << j;
   }
 }
 
@@ -472,40 +502,18 @@ TEST(Resampling, CellsLandOnTheMeshWhereTheMlsSurfaceMissesIt) {
 // mesh_start_tolerance (a fiftieth of a cell) instead of 1e-6 d_B: fewer projections, and the
 // same cells at the same heights (on the mesh, to its walk's tolerance).
 TEST(Resampling, AgainstAMeshTheMlsIterationStopsEarlyWithTheSameCells) {
-  hf::TriangleMesh mesh;
-  const int n = 41;
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const double x = 0.025 * i, y = 0.025 * j;
-      mesh.vertices.emplace_back(x, y, 0.08 * std::sin(4.0 * x) * std::cos(3.0 * y));
-    }
-  }
-  for (uint32_t j = 0; j + 1 < n; ++j) {
-    for (uint32_t i = 0; i + 1 < n; ++i) {
-      const uint32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
-      mesh.faces.push_back({a, b, d});
-      mesh.faces.push_back({a, d, c});
-    }
-  }
-  const auto distance = hf::TriangleMeshDistance::Build(mesh);
-  ASSERT_TRUE(distance.ok());
-  const PointList &points = mesh.vertices;
-  const PointList normals(points.size(), Vec3(0, 0, 1));
-  std::vector<uint32_t> cluster(points.size());
-  for (uint32_t i = 0; i < cluster.size(); ++i) cluster[i] = i;
-  const hf::MlsSurface surface(points);
+  const GridMeshScene scene(41, 0.025, [](int i, int j) {
+    return 0.08 * std::sin(4.0 * 0.025 * i) * std::cos(3.0 * 0.025 * j);
+  });
+  ASSERT_TRUE(scene.distance.ok());
   hf::PatchFrame f;
   f.origin = Vec3(0.1, 0.1, 0.0);
   f.cell_size = 0.02;
   f.width = f.height = 40;
-  const std::vector<uint8_t> all(f.cell_count(), 1);
-  const double diagonal = hf::ComputeBoundingBox(points).diagonal();
   hf::ResamplingOptions exact;
   exact.mesh_start_tolerance = 0.0;
-  auto early = hf::ResamplePatch(f, all, surface, points, normals, cluster, 0.025, diagonal, {},
-                                 2, &distance.value());
-  auto full = hf::ResamplePatch(f, all, surface, points, normals, cluster, 0.025, diagonal, exact,
-                                2, &distance.value());
+  auto early = scene.Resample(f, true);
+  auto full = scene.Resample(f, true, exact);
   ASSERT_TRUE(early.ok() && full.ok());
   const hf::ResampledGrid &a = early.value(), &b = full.value();
   EXPECT_GT(a.counts.resampled, f.cell_count() * 9 / 10);
@@ -515,7 +523,7 @@ TEST(Resampling, AgainstAMeshTheMlsIterationStopsEarlyWithTheSameCells) {
   EXPECT_LT(a.counts.projections, b.counts.projections * 19 / 20);
   for (size_t c = 0; c < f.cell_count(); ++c) {
     if (!a.mask[c]) continue;
-    EXPECT_NEAR(a.heights[c], b.heights[c], 1e-8 * diagonal) << c;
+    EXPECT_NEAR(a.heights[c], b.heights[c], 1e-8 * scene.diagonal) << c;
   }
 }
 
