@@ -208,7 +208,9 @@ TEST(Parameterization, TrimmedSupportStopsAtHolesAndBorders) {
       if (outside == 0.0 && untrimmed[cell]) {
         const double to_hole = (c.head<2>() - hf::Vec2(0.5, 0.5)).norm() - 0.15;
         const double inner = std::min({to_hole, c.x(), 1.0 - c.x(), c.y(), WavyTop(c.x()) - c.y()});
-        if (inner > 2.0 * p.density) EXPECT_EQ(mask[cell], 1) << i << "," << j;
+        if (inner > 2.0 * p.density) {
+          EXPECT_EQ(mask[cell], 1) << i << "," << j;
+        }
       }
     }
   }

@@ -23,6 +23,25 @@ struct BoundingBox {
 };
 BoundingBox ComputeBoundingBox(const PointList &points);
 
+// m's lower triangle += w x x^T, entry (r, c) as (w x_r) x_c: the operations of Eigen's
+// m += w * (x * x.transpose()) on the triangle that symmetric solvers (LLT, computeDirect)
+// read, in plain loops that stay inlined where Eigen's expressions do not (sanitized builds).
+template <int N>
+void AddWeightedOuterLower(double w, const Eigen::Matrix<double, N, 1> &x,
+                           Eigen::Matrix<double, N, N> *m) {
+  for (int r = 0; r < N; ++r) {
+    const double wr = w * x[r];
+    for (int c = 0; c <= r; ++c) (*m)(r, c) += wr * x[c];
+  }
+}
+// m's lower triangle += x x^T, entry (r, c) as x_r x_c.
+template <int N>
+void AddOuterLower(const Eigen::Matrix<double, N, 1> &x, Eigen::Matrix<double, N, N> *m) {
+  for (int r = 0; r < N; ++r) {
+    for (int c = 0; c <= r; ++c) (*m)(r, c) += x[r] * x[c];
+  }
+}
+
 }  // namespace hf
 
 #endif  // HFCORE_TYPES_H_

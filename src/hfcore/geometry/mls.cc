@@ -286,11 +286,13 @@ bool MlsSurface::FitAt(const Vec3 &centre, LocalFit *fit, Neighbour *nearest) co
   const Vec3 origin = centre + mean;
 
   // Weighted covariance (scaled by 1/h so that the eigen solver sees O(1) numbers).
+  // Only the lower triangles of this matrix and of the normal matrix below are summed: the
+  // solvers read no more.
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (size_t j = 0; j < nb.size(); ++j) {
     if (w[j] == 0.0) continue;
     const Vec3 d = (points_[nb[j].index] - origin) / h;
-    cov.noalias() += w[j] * (d * d.transpose());
+    AddWeightedOuterLower(w[j], d, &cov);
   }
   cov /= weight_sum;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
@@ -315,9 +317,10 @@ bool MlsSurface::FitAt(const Vec3 &centre, LocalFit *fit, Neighbour *nearest) co
     const Vec3 d = (points_[nb[j].index] - origin) / h;
     const double u = d.dot(e1), v = d.dot(e2), z = d.dot(n);
     Vec6 phi;
-    phi << 1.0, u, v, u * u, u * v, v * v;
-    normal_matrix.noalias() += w[j] * (phi * phi.transpose());
-    rhs.noalias() += (w[j] * z) * phi;
+    phi[0] = 1.0, phi[1] = u, phi[2] = v, phi[3] = u * u, phi[4] = u * v, phi[5] = v * v;
+    AddWeightedOuterLower(w[j], phi, &normal_matrix);
+    const double wz = w[j] * z;
+    for (int r = 0; r < 6; ++r) rhs[r] += wz * phi[r];
   }
   for (int i = 1; i < 6; ++i) normal_matrix(i, i) += 1e-9 * weight_sum;
   const Eigen::LLT<Mat6> llt(normal_matrix);

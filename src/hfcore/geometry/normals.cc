@@ -16,7 +16,7 @@ Vec3 PcaNormal(const PointList &points, const std::vector<Neighbour> &neighbours
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (const Neighbour &n : neighbours) {
     const Vec3 d = points[n.index] - mean;
-    cov.noalias() += d * d.transpose();
+    AddOuterLower(d, &cov);  // computeDirect reads the lower triangle only
   }
   // Closed-form 3x3 solver: fast, and eigenvalues come in increasing order.
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;

@@ -63,7 +63,7 @@ bool PcaCut(const PointList &vectors, const std::vector<uint32_t> &indices,
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (uint32_t i : indices) {
     const Vec3 d = vectors[i] - mean;
-    cov.noalias() += d * d.transpose();
+    AddOuterLower(d, &cov);  // computeDirect reads the lower triangle only
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
   solver.computeDirect(cov);
