@@ -58,15 +58,40 @@ Status OrientNormals(const PointList &points, const KnnGraph &graph,
   PointList &nrm = *normals;
   const int k = std::max(1, std::min(options.neighbours, graph.k));
 
-  // Candidate edges from every point to its k nearest neighbours, weighted in parallel.
-  std::vector<WeightedEdge> edges(static_cast<size_t>(graph.offsets[n]));
-  std::vector<uint8_t> used(edges.size(), 0);
-  ParallelForRange(n, options.threads, 4096, [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
+  // Candidate edges from every point to its k nearest neighbours, weighted in parallel. Each
+  // undirected edge is taken once: where its smaller end lists it, else where its larger end
+  // does. Weights are symmetric, so this is the list of every slot without the duplicates
+  // that Kruskal rejects anyway (the same forest) in a third less memory, which was the
+  // encoder's peak at 8 M points.
+  auto lists = [&](uint32_t i, uint32_t j) {
+    const uint32_t first = graph.begin(i), count = graph.count(i, k);
+    for (uint32_t e = 0; e < count; ++e) {
+      if (graph.neighbours[first + e] == j) return true;
+    }
+    return false;
+  };
+  auto taken_by = [&](uint32_t i, uint32_t j) { return i < j || !lists(j, i); };
+  constexpr size_t kBlock = 4096;
+  const size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<size_t> block_start(blocks + 1, 0);
+  ParallelFor(blocks, options.threads, [&](size_t b) {
+    size_t taken = 0;
+    for (size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      const uint32_t count = graph.count(i, k);
+      for (uint32_t e = 0; e < count; ++e)
+        taken += taken_by(uint32_t(i), graph.neighbours[graph.begin(i) + e]);
+    }
+    block_start[b + 1] = taken;
+  });
+  std::partial_sum(block_start.begin(), block_start.end(), block_start.begin());
+  std::vector<WeightedEdge> edges(block_start[blocks]);
+  ParallelFor(blocks, options.threads, [&](size_t b) {
+    size_t slot = block_start[b];
+    for (size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
       const uint32_t count = graph.count(i, k);
       for (uint32_t e = 0; e < count; ++e) {
-        const size_t slot = graph.begin(i) + e;
-        const uint32_t j = graph.neighbours[slot];
+        const uint32_t j = graph.neighbours[graph.begin(i) + e];
+        if (!taken_by(uint32_t(i), j)) continue;
         double w = 1.0 - std::abs(nrm[i].dot(nrm[j]));
         const Vec3 d = points[j] - points[i];
         const double len = d.norm();
@@ -74,34 +99,32 @@ Status OrientNormals(const PointList &points, const KnnGraph &graph,
           w += options.across_sheet_weight * 0.5 *
                (std::abs(d.dot(nrm[i])) + std::abs(d.dot(nrm[j]))) / len;
         }
-        edges[slot] = WeightedEdge{static_cast<float>(std::max(0.0, w)),
-                                   static_cast<uint32_t>(std::min<size_t>(i, j)),
-                                   static_cast<uint32_t>(std::max<size_t>(i, j))};
-        used[slot] = 1;
+        edges[slot++] = WeightedEdge{static_cast<float>(std::max(0.0, w)),
+                                     static_cast<uint32_t>(std::min<size_t>(i, j)),
+                                     static_cast<uint32_t>(std::max<size_t>(i, j))};
       }
     }
   });
-  size_t kept = 0;
-  for (size_t s = 0; s < edges.size(); ++s)
-    if (used[s]) edges[kept++] = edges[s];
-  edges.resize(kept);
   std::sort(edges.begin(), edges.end(), [](const WeightedEdge &x, const WeightedEdge &y) {
     if (x.weight != y.weight) return x.weight < y.weight;
     if (x.a != y.a) return x.a < y.a;
     return x.b < y.b;
   });
 
-  // Kruskal: minimum spanning forest (duplicate edges are rejected as closing a cycle).
-  UnionFind forest(n);
+  // Kruskal: minimum spanning forest.
   std::vector<uint32_t> degree(n + 1, 0);
   std::vector<std::pair<uint32_t, uint32_t>> tree_edges;
   tree_edges.reserve(n);
-  for (const WeightedEdge &e : edges) {
-    if (!forest.Union(e.a, e.b)) continue;
-    tree_edges.emplace_back(e.a, e.b);
-    ++degree[e.a];
-    ++degree[e.b];
+  {
+    UnionFind forest(n);
+    for (const WeightedEdge &e : edges) {
+      if (!forest.Union(e.a, e.b)) continue;
+      tree_edges.emplace_back(e.a, e.b);
+      ++degree[e.a];
+      ++degree[e.b];
+    }
   }
+  std::vector<WeightedEdge>().swap(edges);
   // Adjacency of the forest (CSR).
   std::vector<uint32_t> start(n + 1, 0);
   for (size_t i = 0; i < n; ++i) start[i + 1] = start[i] + degree[i];
