@@ -926,12 +926,16 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     draco::EncoderOptions draco_options = draco::EncoderOptions::CreateDefaultOptions();
     std::vector<uint8_t> geometry_bytes;
   };
+  // Every keep() (the trials) is followed by a cut(), which decodes the points again: they are
+  // moved, not copied, out of the way (a copy stood beside the surface that FindUncoveredPoints
+  // builds for a trial's patches, at the encoder's peak: 24 bytes per decoded point).
   auto keep = [&]() {
     Outcome o;
     o.prepared = prepared;
     o.layer = layer;
     o.section = section;
-    o.decoded_points = decoded_points;
+    o.decoded_points = std::move(decoded_points);
+    decoded_points = hf::PointList();
     o.cloud = std::move(decoded_cloud);
     o.draco_options = draco_options;
     o.geometry_bytes = geometry_bytes;

@@ -21,23 +21,26 @@ int LayerStepExponent(double lambda, const StreamHeader &stream) {
 UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patches,
                                     const PointList &resampled,
                                     const std::vector<uint32_t> &patch_of_point, int threads) {
-  // Candidates: farther than a cell from the nearest patch point.
-  std::vector<double> sq_dist(input.size(), 0.0), cell(input.size(), 0.0);
-  std::vector<uint8_t> candidate(input.size(), 1);
-  if (!resampled.empty()) {
-    const KdTree3 tree(resampled);
-    ParallelFor(input.size(), threads, [&](size_t i) {
-      const Neighbour nb = tree.Nearest(input[i]);
-      const double h = patches.patches[patch_of_point[nb.index]].frame.cell_size;
-      sq_dist[i] = nb.sq_dist;
-      cell[i] = h;
-      candidate[i] = nb.sq_dist > h * h;
-    });
-  }
+  // Candidates: farther than a cell from the nearest patch point. The per-point arrays are
+  // freed before the MLS surface below is built: that is the encoder's peak in its trials.
   UncoveredPoints out;
   std::vector<UncoveredPoints::Point> &uncovered = out.points;
-  for (size_t i = 0; i < input.size(); ++i)
-    if (candidate[i]) uncovered.push_back({static_cast<uint32_t>(i), sq_dist[i], cell[i]});
+  {
+    std::vector<double> sq_dist(input.size(), 0.0), cell(input.size(), 0.0);
+    std::vector<uint8_t> candidate(input.size(), 1);
+    if (!resampled.empty()) {
+      const KdTree3 tree(resampled);
+      ParallelFor(input.size(), threads, [&](size_t i) {
+        const Neighbour nb = tree.Nearest(input[i]);
+        const double h = patches.patches[patch_of_point[nb.index]].frame.cell_size;
+        sq_dist[i] = nb.sq_dist;
+        cell[i] = h;
+        candidate[i] = nb.sq_dist > h * h;
+      });
+    }
+    for (size_t i = 0; i < input.size(); ++i)
+      if (candidate[i]) uncovered.push_back({static_cast<uint32_t>(i), sq_dist[i], cell[i]});
+  }
   // What leaving a point out costs is its distance to the surface the decoded points define
   // (their MLS surface, as the metrics measure it), not to the nearest of them: across a gap
   // between cells, a tilted grid or a hole the surface spans anyway, that is much less. A

@@ -134,43 +134,48 @@ MlsSurface::MlsSurface(const PointList &points, const MlsOptions &options)
   if (n == 0) return;
 
   // Raw spacing: mean distance to the k-1 nearest others. The first neighbour is the point
-  // itself (or a duplicate of it); both are at distance 0 and skipped.
+  // itself (or a duplicate of it); both are at distance 0 and skipped. Every point has
+  // min(k, n) neighbours.
+  const size_t found = std::min(k, n);
   std::vector<double> raw(n, 0.0);
-  std::vector<uint32_t> neighbourhoods(n * k, 0);
-  std::vector<uint32_t> counts(n, 0);
-  ParallelForRange(n, options_.threads, 1024, [&](size_t begin, size_t end) {
-    std::vector<Neighbour> nb;
-    for (size_t i = begin; i < end; ++i) {
-      tree_->Knn(points_[i], k, &nb);
-      double sum = 0.0;
-      for (size_t j = 1; j < nb.size(); ++j) sum += std::sqrt(nb[j].sq_dist);
-      raw[i] = nb.size() > 1 ? sum / static_cast<double>(nb.size() - 1) : 0.0;
-      counts[i] = static_cast<uint32_t>(nb.size());
-      for (size_t j = 0; j < nb.size(); ++j) neighbourhoods[i * k + j] = nb[j].index;
-    }
-  });
-  // One smoothing pass over the same neighbourhoods (positive values only, so that a cluster
-  // of duplicates does not drag its surroundings to zero).
-  ParallelFor(n, options_.threads, [&](size_t i) {
-    double sum = 0.0;
-    int used = 0;
-    for (size_t j = 0; j < counts[i]; ++j) {
-      const double s = raw[neighbourhoods[i * k + j]];
-      if (s > 0.0) {
-        sum += s;
-        ++used;
+  {
+    std::vector<uint32_t> neighbourhoods(n * found, 0);
+    ParallelForRange(n, options_.threads, 1024, [&](size_t begin, size_t end) {
+      std::vector<Neighbour> nb;
+      for (size_t i = begin; i < end; ++i) {
+        tree_->Knn(points_[i], k, &nb);
+        double sum = 0.0;
+        for (size_t j = 1; j < nb.size(); ++j) sum += std::sqrt(nb[j].sq_dist);
+        raw[i] = nb.size() > 1 ? sum / static_cast<double>(nb.size() - 1) : 0.0;
+        for (size_t j = 0; j < found; ++j) neighbourhoods[i * found + j] = nb[j].index;
       }
-    }
-    spacing_[i] = used > 0 ? sum / used : 0.0;
-  });
-  std::vector<double> positive;
-  positive.reserve(n);
-  for (double s : spacing_) {
-    if (s > 0.0) positive.push_back(s);
+    });
+    // One smoothing pass over the same neighbourhoods (positive values only, so that a
+    // cluster of duplicates does not drag its surroundings to zero). Finding them again
+    // instead of keeping them would save 36 bytes per point here but cost dragon at 2 bpp 9 %
+    // more encoder time.
+    ParallelFor(n, options_.threads, [&](size_t i) {
+      double sum = 0.0;
+      int used = 0;
+      for (size_t j = 0; j < found; ++j) {
+        const double s = raw[neighbourhoods[i * found + j]];
+        if (s > 0.0) {
+          sum += s;
+          ++used;
+        }
+      }
+      spacing_[i] = used > 0 ? sum / used : 0.0;
+    });
   }
-  if (positive.empty()) return;  // all points coincide: every projection fails
-  std::nth_element(positive.begin(), positive.begin() + positive.size() / 2, positive.end());
-  median_spacing_ = positive[positive.size() / 2];
+  // The median of the positive spacings, sorted in raw's place: the trials build surfaces at
+  // the encoder's peak, so no buffer more than needed.
+  size_t positive = 0;
+  for (double s : spacing_) {
+    if (s > 0.0) raw[positive++] = s;
+  }
+  if (positive == 0) return;  // all points coincide: every projection fails
+  std::nth_element(raw.begin(), raw.begin() + positive / 2, raw.begin() + positive);
+  median_spacing_ = raw[positive / 2];
   for (double &s : spacing_) {
     if (!(s > 0.0)) s = median_spacing_;
   }
