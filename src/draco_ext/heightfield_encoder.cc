@@ -110,10 +110,16 @@ hf::CodecOptions ToCodecOptions(const HeightFieldEncoderOptions &o) {
 // from the input point nearest to each resampled point.
 draco::Status BuildOutputCloud(const draco::PointCloud &input, const hf::PointList &input_points,
                                const std::vector<uint32_t> &input_index,
-                               const hf::PointList &resampled, int threads,
+                               const hf::PointList &patch_points,
+                               const hf::PointList &layer_points, int threads,
                                draco::PointCloud *out, const std::vector<int> &skip = {}) {
   auto skipped = [&](int a) { return std::find(skip.begin(), skip.end(), a) != skip.end(); };
-  const size_t n = resampled.size();
+  // The decoded points: the patches' then the layer's (two lists, not a copy of both: at the
+  // encoder's peak in its trials that copy was 34 bytes per input point, 8 M-point sphere).
+  const size_t n = patch_points.size() + layer_points.size();
+  auto point = [&](size_t i) -> const hf::Vec3 & {
+    return i < patch_points.size() ? patch_points[i] : layer_points[i - patch_points.size()];
+  };
   out->set_num_points(static_cast<draco::PointIndex::ValueType>(n));
   draco::GeometryAttribute position;
   position.Init(draco::GeometryAttribute::POSITION, nullptr, 3, draco::DT_FLOAT32, false,
@@ -134,7 +140,7 @@ draco::Status BuildOutputCloud(const draco::PointCloud &input, const hf::PointLi
 
   hf::KdTree3 tree(input_points);
   std::vector<uint32_t> nearest(n);
-  hf::ParallelFor(n, threads, [&](size_t i) { nearest[i] = tree.Nearest(resampled[i]).index; });
+  hf::ParallelFor(n, threads, [&](size_t i) { nearest[i] = tree.Nearest(point(i)).index; });
   for (int a = 0; a < input.num_attributes(); ++a) {
     const draco::PointAttribute *src = input.attribute(a);
     if (src->attribute_type() == draco::GeometryAttribute::POSITION || skipped(a)) continue;
@@ -835,11 +841,10 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   auto cut = [&]() -> draco::Status {
     geometry_bytes = prepared->geometry_section;
     geometry_bytes.insert(geometry_bytes.end(), layer.section.begin(), layer.section.end());
-    hf::PointList output = resampled;
-    output.insert(output.end(), layer.decoded.begin(), layer.decoded.end());
     decoded_cloud = std::make_unique<draco::PointCloud>();
-    DRACO_RETURN_IF_ERROR(BuildOutputCloud(input, points, in.input_index, output,
-                                           options.threads, decoded_cloud.get(), not_carried));
+    DRACO_RETURN_IF_ERROR(BuildOutputCloud(input, points, in.input_index, resampled,
+                                           layer.decoded, options.threads, decoded_cloud.get(),
+                                           not_carried));
     draco_options = MakeDracoOptions(options, *decoded_cloud);
     // Everything but the wavelet data: measure it with an empty position section.
     auto empty_or = hf::AssemblePositionSection(
