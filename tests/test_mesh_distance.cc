@@ -73,18 +73,9 @@ TriangleMesh UvSphere(double radius, int stacks, int slices) {
 
 // A height-field grid mesh over [0,1]^2 with n x n quads, z = amplitude * noise.
 TriangleMesh GridMesh(int n, double amplitude, uint32_t seed) {
-  TriangleMesh m;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j) m.vertices.emplace_back(double(i) / n, double(j) / n, amplitude * u(rng));
-  auto id = [&](int i, int j) { return uint32_t(i * (n + 1) + j); };
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      m.faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      m.faces.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  return m;
+  return hftest::GridMesh(n + 1, 1.0 / n, [&](int, int) { return amplitude * u(rng); });
 }
 
 // Reference closest point, written independently of Ericson's region tests: the foot point on

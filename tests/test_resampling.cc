@@ -423,7 +423,7 @@ TEST(Resampling, DropsCellsOutsideTheSurface) {
 // normals, and their MLS surface. Not copyable: the surface refers to the vertices.
 struct GridMeshScene {
   GridMeshScene(int n, double spacing, const std::function<double(int, int)> &height)
-      : mesh(GridMesh(n, spacing, height)),
+      : mesh(hftest::GridMesh(n, spacing, height)),
         distance(hf::TriangleMeshDistance::Build(mesh)),
         normals(mesh.vertices.size(), Vec3(0, 0, 1)),
         cluster(mesh.vertices.size()),
@@ -433,22 +433,6 @@ struct GridMeshScene {
     for (uint32_t i = 0; i < cluster.size(); ++i) cluster[i] = i;
   }
   GridMeshScene(const GridMeshScene &) = delete;
-
-  static hf::TriangleMesh GridMesh(int n, double spacing,
-                                   const std::function<double(int, int)> &height) {
-    hf::TriangleMesh m;
-    for (int j = 0; j < n; ++j) {
-      for (int i = 0; i < n; ++i) m.vertices.emplace_back(spacing * i, spacing * j, height(i, j));
-    }
-    for (uint32_t j = 0; j + 1 < uint32_t(n); ++j) {
-      for (uint32_t i = 0; i + 1 < uint32_t(n); ++i) {
-        const uint32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
-        m.faces.push_back({a, b, d});
-        m.faces.push_back({a, d, c});
-      }
-    }
-    return m;
-  }
 
   // Every cell of `frame`, on the MLS surface alone or against the mesh, on 2 threads.
   hf::StatusOr<hf::ResampledGrid> Resample(const hf::PatchFrame &frame, bool against_mesh,

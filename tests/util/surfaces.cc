@@ -111,4 +111,19 @@ SampledSurface SampleBox(const hf::Vec3 &lo, const hf::Vec3 &hi, double spacing,
   return s;
 }
 
+hf::TriangleMesh GridMesh(int n, double spacing, const std::function<double(int, int)> &height) {
+  hf::TriangleMesh m;
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) m.vertices.emplace_back(spacing * i, spacing * j, height(i, j));
+  }
+  for (uint32_t j = 0; j + 1 < uint32_t(n); ++j) {
+    for (uint32_t i = 0; i + 1 < uint32_t(n); ++i) {
+      const uint32_t a = j * n + i, b = a + 1, c = a + n, d = c + 1;
+      m.faces.push_back({a, b, d});
+      m.faces.push_back({a, d, c});
+    }
+  }
+  return m;
+}
+
 }  // namespace hftest

@@ -3,7 +3,9 @@
 #define TESTS_UTIL_SURFACES_H_
 
 #include <cstdint>
+#include <functional>
 
+#include "hfcore/mesh_distance.h"
 #include "hfcore/types.h"
 
 namespace hftest {
@@ -25,6 +27,11 @@ SampledSurface SampleTerrain(double size, double spacing, double amplitude, doub
                              uint32_t seed = 2);
 // Surface of the axis-aligned box [lo, hi], jittered grids on all six faces.
 SampledSurface SampleBox(const hf::Vec3 &lo, const hf::Vec3 &hi, double spacing, uint32_t seed = 3);
+
+// An n x n grid of vertices `spacing` apart in x and y at heights height(i, j) (called once
+// per vertex, row by row: j outer, i inner), two triangles per cell wound counter-clockwise
+// seen from +z, every diagonal from (i, j) to (i + 1, j + 1).
+hf::TriangleMesh GridMesh(int n, double spacing, const std::function<double(int, int)> &height);
 
 }  // namespace hftest
 
