@@ -317,11 +317,14 @@ TEST(MeshDistance, AgreesWithBruteForce) {
   }
   // A rough height field, queried near its surface where pruning matters most.
   const TriangleMesh grid = GridMesh(30, 0.01, 3);
-  for (const TriangleMesh *m : std::vector<const TriangleMesh *>{&soup, &grid}) {
+  // The same grid in float coordinates, which the structure then stores as floats.
+  TriangleMesh float_grid = grid;
+  for (Vec3 &v : float_grid.vertices) v = v.cast<float>().cast<double>();
+  for (const TriangleMesh *m : std::vector<const TriangleMesh *>{&soup, &grid, &float_grid}) {
     const TriangleMeshDistance mesh = BuildOrDie(*m);
     double max_error = 0.0;
     for (int i = 0; i < 3000; ++i) {
-      const Vec3 q = m == &grid ? Vec3(1.2 * u(rng) - 0.1, 1.2 * u(rng) - 0.1, 0.04 * (u(rng) - 0.5))
+      const Vec3 q = m != &soup ? Vec3(1.2 * u(rng) - 0.1, 1.2 * u(rng) - 0.1, 0.04 * (u(rng) - 0.5))
                                 : Vec3(1.6 * u(rng) - 0.3, 1.6 * u(rng) - 0.3, 1.6 * u(rng) - 0.3);
       const double expected = BruteForceSquaredDistance(*m, q);
       const hf::MeshClosestPoint closest = mesh.ClosestPoint(q);
@@ -334,7 +337,7 @@ TEST(MeshDistance, AgreesWithBruteForce) {
       EXPECT_NEAR(BruteForceSquaredDistance(one, q), closest.sq_distance, 1e-12);
       EXPECT_NEAR((q - closest.point).squaredNorm(), closest.sq_distance, 1e-12);
     }
-    EXPECT_LT(max_error, 1e-12) << (m == &grid ? "grid" : "soup");
+    EXPECT_LT(max_error, 1e-12) << (m == &soup ? "soup" : m == &grid ? "grid" : "float grid");
   }
 }
 

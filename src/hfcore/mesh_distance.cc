@@ -10,7 +10,7 @@
 namespace hf {
 namespace {
 
-constexpr uint32_t kLeafSize = 4;
+constexpr uint32_t kLeafSize = 8;
 // Features of a triangle (closest-point regions, and which of them lie on an open border).
 constexpr uint8_t kEdgeAB = 1, kEdgeAC = 2, kEdgeBC = 4, kVertexA = 8, kVertexB = 16,
                   kVertexC = 32;
@@ -20,6 +20,12 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 bool IsFinite(const Vec3 &p) {
   return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
+
+// x is a float exactly (the range checked first: a cast out of it is undefined).
+bool IsFloat(double x) {
+  return std::abs(x) <= std::numeric_limits<float>::max() &&
+         static_cast<double>(static_cast<float>(x)) == x;
 }
 
 }  // namespace
@@ -153,7 +159,16 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vert
   }
   BuildNode(mesh.nodes_, items, vertices, faces, 0, n, parallel_depth);
   mesh.nodes_.shrink_to_fit();  // the reserve is a guess, and a node list can grow past it
-  mesh.vertices_ = vertices;
+  bool all_float = true;
+  for (size_t i = 0; i < vertices.size() && all_float; ++i)
+    for (int k = 0; k < 3; ++k) all_float = all_float && IsFloat(vertices[i][k]);
+  if (all_float) {
+    mesh.float_vertices_.resize(vertices.size());
+    for (size_t i = 0; i < vertices.size(); ++i)
+      for (int k = 0; k < 3; ++k) mesh.float_vertices_[i][k] = static_cast<float>(vertices[i][k]);
+  } else {
+    mesh.vertices_ = vertices;
+  }
   mesh.triangles_.resize(n);
   ParallelForRange(n, threads, 4096, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {

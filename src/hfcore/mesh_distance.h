@@ -95,8 +95,13 @@ class TriangleMeshDistance {
     Vec3 a, ab, ac;
   };
   Triangle Geometry(const StoredTriangle &t) const {
-    const Vec3 &a = vertices_[t.vertex[0]];
-    return {a, vertices_[t.vertex[1]] - a, vertices_[t.vertex[2]] - a};
+    const Vec3 a = Vertex(t.vertex[0]);
+    return {a, Vertex(t.vertex[1]) - a, Vertex(t.vertex[2]) - a};
+  }
+  Vec3 Vertex(uint32_t i) const {
+    if (float_vertices_.empty()) return vertices_[i];
+    const std::array<float, 3> &v = float_vertices_[i];
+    return Vec3(v[0], v[1], v[2]);
   }
   // Boxes in float, rounded outwards: half the memory traffic, and still a lower bound.
   struct Node {
@@ -122,7 +127,10 @@ class TriangleMeshDistance {
   // sq_bound and leaves *triangle unchanged.
   double Search(const Vec3 &q, double sq_bound, uint32_t *triangle) const;
 
-  PointList vertices_;                     // a copy of the input's
+  // A copy of the input's vertices: in float where every coordinate is one exactly (as a
+  // Draco mesh's are; dragon: 5 MB less at the encoder's peak), else in double.
+  std::vector<std::array<float, 3>> float_vertices_;
+  PointList vertices_;
   std::vector<StoredTriangle> triangles_;  // in leaf order
   std::vector<Node> nodes_;                // depth first; nodes_[0] is the root
   size_t faces_skipped_ = 0;
