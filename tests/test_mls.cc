@@ -214,6 +214,31 @@ TEST(MlsRobustness, DuplicatePointsKeepAccuracy) {
   }
 }
 
+// Finding the spacing pass's neighbours again instead of keeping them gives the same surface:
+// every spacing, the median and the projections to the bit, also where clusters of duplicates
+// (12 copies: more than the neighbours counted) have no spacing of their own.
+TEST(MlsRobustness, SpacingWithoutKeptNeighboursIsTheSame) {
+  PointList points = hftest::SampleSphere(1.0, 0.04).points;
+  for (size_t i = 0; i < 40; ++i) points.insert(points.end(), 11, points[i * 97]);
+  hf::MlsOptions lean;
+  lean.keep_spacing_neighbours = false;
+  lean.threads = 2;
+  const MlsSurface kept(points), found_again(points, lean);
+  EXPECT_TRUE(hf::SameMlsSurface(kept.options(), found_again.options()));
+  ASSERT_EQ(kept.median_spacing(), found_again.median_spacing());
+  size_t zero_raw = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    ASSERT_EQ(kept.spacing(i), found_again.spacing(i)) << i;
+    zero_raw += kept.spacing(i) == kept.median_spacing();
+  }
+  EXPECT_GE(zero_raw, 40u);  // the duplicates' spacing came from the median
+  for (const Vec3 &d : RandomDirections(300, 5)) {
+    const MlsProjection a = kept.Project(1.02 * d), b = found_again.Project(1.02 * d);
+    ASSERT_EQ(a.ok, b.ok);
+    ASSERT_EQ(a.point, b.point);
+  }
+}
+
 TEST(MlsRobustness, DegenerateInputFailsCleanly) {
   const PointList empty;
   const MlsSurface empty_surface(empty);

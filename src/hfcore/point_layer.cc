@@ -48,7 +48,9 @@ UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patc
   // far from them the fit extrapolates a surface that nothing decodes to. A candidate within
   // a cell of that surface is carried by the patches after all.
   if (!uncovered.empty() && resampled.size() >= 8) {
-    const MlsSurface surface(resampled, MetricsOptions().mls);
+    MlsOptions mls = MetricsOptions().mls;
+    mls.keep_spacing_neighbours = false;  // at the encoder's peak, for few projections
+    const MlsSurface surface(resampled, mls);
     const KdTree3 &tree = surface.tree();
     ParallelFor(uncovered.size(), threads, [&](size_t k) {
       const Vec3 &q = input[uncovered[k].index];

@@ -138,33 +138,54 @@ MlsSurface::MlsSurface(const PointList &points, const MlsOptions &options)
   // min(k, n) neighbours.
   const size_t found = std::min(k, n);
   std::vector<double> raw(n, 0.0);
-  {
+  // One smoothing pass over the same neighbourhoods (positive values only, so that a cluster
+  // of duplicates does not drag its surroundings to zero).
+  auto smooth = [&](size_t i, const uint32_t *neighbourhood) {
+    double sum = 0.0;
+    int used = 0;
+    for (size_t j = 0; j < found; ++j) {
+      const double s = raw[neighbourhood[j]];
+      if (s > 0.0) {
+        sum += s;
+        ++used;
+      }
+    }
+    spacing_[i] = used > 0 ? sum / used : 0.0;
+  };
+  auto raw_spacing = [](const std::vector<Neighbour> &nb) {
+    double sum = 0.0;
+    for (size_t j = 1; j < nb.size(); ++j) sum += std::sqrt(nb[j].sq_dist);
+    return nb.size() > 1 ? sum / static_cast<double>(nb.size() - 1) : 0.0;
+  };
+  if (options_.keep_spacing_neighbours) {
+    // Finding the neighbours again instead of keeping them would save 36 bytes per point here
+    // but cost dragon at 2 bpp 9 % more encoder time.
     std::vector<uint32_t> neighbourhoods(n * found, 0);
     ParallelForRange(n, options_.threads, 1024, [&](size_t begin, size_t end) {
       std::vector<Neighbour> nb;
       for (size_t i = begin; i < end; ++i) {
         tree_->Knn(points_[i], k, &nb);
-        double sum = 0.0;
-        for (size_t j = 1; j < nb.size(); ++j) sum += std::sqrt(nb[j].sq_dist);
-        raw[i] = nb.size() > 1 ? sum / static_cast<double>(nb.size() - 1) : 0.0;
+        raw[i] = raw_spacing(nb);
         for (size_t j = 0; j < found; ++j) neighbourhoods[i * found + j] = nb[j].index;
       }
     });
-    // One smoothing pass over the same neighbourhoods (positive values only, so that a
-    // cluster of duplicates does not drag its surroundings to zero). Finding them again
-    // instead of keeping them would save 36 bytes per point here but cost dragon at 2 bpp 9 %
-    // more encoder time.
-    ParallelFor(n, options_.threads, [&](size_t i) {
-      double sum = 0.0;
-      int used = 0;
-      for (size_t j = 0; j < found; ++j) {
-        const double s = raw[neighbourhoods[i * found + j]];
-        if (s > 0.0) {
-          sum += s;
-          ++used;
-        }
+    ParallelFor(n, options_.threads, [&](size_t i) { smooth(i, &neighbourhoods[i * found]); });
+  } else {
+    ParallelForRange(n, options_.threads, 1024, [&](size_t begin, size_t end) {
+      std::vector<Neighbour> nb;
+      for (size_t i = begin; i < end; ++i) {
+        tree_->Knn(points_[i], k, &nb);
+        raw[i] = raw_spacing(nb);
       }
-      spacing_[i] = used > 0 ? sum / used : 0.0;
+    });
+    ParallelForRange(n, options_.threads, 1024, [&](size_t begin, size_t end) {
+      std::vector<Neighbour> nb;
+      std::vector<uint32_t> neighbourhood(found);
+      for (size_t i = begin; i < end; ++i) {
+        tree_->Knn(points_[i], k, &nb);
+        for (size_t j = 0; j < found; ++j) neighbourhood[j] = nb[j].index;
+        smooth(i, neighbourhood.data());
+      }
     });
   }
   // The median of the positive spacings, sorted in raw's place: the trials build surfaces at

@@ -46,10 +46,15 @@ struct MlsOptions {
   // and such a point is far better than no projection.
   double loose_tolerance = 1e-3;
   int threads = 0;  // for the precomputation in the constructor; <= 0 = all cores
+  // The spacing pass keeps every point's neighbours for its smoothing step (36 bytes per
+  // point while the constructor runs) instead of finding them again: faster, unless the
+  // surface is made at a memory peak for a few projections (the encoder's uncovered points).
+  // The surface is the same either way.
+  bool keep_spacing_neighbours = true;
 };
 
 // Whether surfaces of the same points made with `a` and with `b` are the same surface (every
-// option but `threads`, which does not change the result).
+// option but `threads` and `keep_spacing_neighbours`, which do not change the result).
 inline bool SameMlsSurface(const MlsOptions &a, const MlsOptions &b) {
   static_assert(sizeof(MlsOptions) == 72, "a new MlsOptions field: compare it here");
   return a.spacing_neighbours == b.spacing_neighbours && a.kernel_scale == b.kernel_scale &&
