@@ -1,6 +1,7 @@
 // The height-field method end to end through the library API: rate targets, determinism,
 // attributes, and decoding of damaged files.
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 
@@ -229,6 +230,46 @@ TEST(HeightFieldCodecMesh, PointsMetricUsesTheFaces) {
   };
   const double points = rms(on_mesh), mls = rms(on_mls);
   EXPECT_LT(points, 0.5 * mls) << points << " vs " << mls;
+}
+
+// A reference surface prepared from the mesh gives the file that the mesh itself gives, also
+// once the mesh is freed (what hfdraco_encoder does with a mesh read as points); a mesh without
+// faces or with a face out of range is refused with the reason.
+TEST(HeightFieldCodecMesh, PreparedReferenceSurfaceGivesTheSameFile) {
+  std::unique_ptr<draco::Mesh> mesh = hftest::MakeTorusMesh(64, 32, false, false);
+  const std::unique_ptr<draco::PointCloud> points =
+      hftest::MakeDracoPointCloud(hfdraco::ExtractPositions(*mesh).value(), {});
+  hfdraco::HeightFieldEncoderOptions o;
+  o.bits_per_point = 4;
+  o.reference_mesh = mesh.get();
+  draco::EncoderBuffer with_mesh, with_surface;
+  hfdraco::HeightFieldEncodeReport report;
+  ASSERT_TRUE(hfdraco::EncodeHeightField(*points, o, &with_mesh, &report).ok());
+  EXPECT_TRUE(report.points_against_mesh);
+  auto surface = hfdraco::MakeReferenceSurface(*mesh, 1);
+  ASSERT_TRUE(surface.ok()) << surface.status().error_msg_string();
+  mesh.reset();
+  o.reference_mesh = nullptr;
+  o.reference_surface = std::move(surface).value();
+  ASSERT_TRUE(hfdraco::EncodeHeightField(*points, o, &with_surface, &report).ok());
+  EXPECT_TRUE(report.points_against_mesh);
+  ASSERT_EQ(with_mesh.size(), with_surface.size());
+  EXPECT_EQ(0, std::memcmp(with_mesh.data(), with_surface.data(), with_mesh.size()));
+
+  draco::Mesh no_faces;
+  no_faces.set_num_points(3);
+  auto refused = hfdraco::MakeReferenceSurface(no_faces);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), draco::Status::INVALID_PARAMETER);
+  EXPECT_NE(refused.status().error_msg_string().find("no faces"), std::string::npos);
+  std::unique_ptr<draco::Mesh> out_of_range = hftest::MakeTorusMesh(8, 4, false, false);
+  const uint32_t n = out_of_range->num_points();
+  out_of_range->AddFace({draco::PointIndex(0), draco::PointIndex(1), draco::PointIndex(n + 5)});
+  auto out_of_range_refused = hfdraco::MakeReferenceSurface(*out_of_range);
+  ASSERT_FALSE(out_of_range_refused.ok());
+  const std::string message = out_of_range_refused.status().error_msg_string();
+  EXPECT_NE(message.find("reference mesh: "), std::string::npos) << message;
+  EXPECT_NE(message.find("out of range"), std::string::npos) << message;
 }
 
 // -psnr with faces targets e_mesh_sym, as hfdraco_metrics measures it against the mesh: the

@@ -282,17 +282,19 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
   }
   hfdraco::HeightFieldEncoderOptions ho = options.heightfield;
   // The faces of a mesh input are the surface its vertices sample: read them (-point_cloud
-  // dropped them) as the reference of the points metric.
-  std::unique_ptr<draco::PointCloud> reference;
+  // dropped them) as the reference of the points metric, prepared here so that the mesh is
+  // freed before the encode.
   if (ho.quality_metric == hfdraco::HeightFieldEncoderOptions::QualityMetric::kPoints &&
       (mesh == nullptr || mesh->num_faces() == 0)) {
     hfdraco::GeometryReadOptions read = options.read;
     read.as_point_cloud = false;
     auto reread = hfdraco::ReadGeometryFile(options.input, read);
     if (reread.ok()) {
-      reference = std::move(reread).value();
-      const draco::Mesh *faces = hfdraco::AsMesh(reference.get());
-      if (faces != nullptr && faces->num_faces() > 0) ho.reference_mesh = faces;
+      const draco::Mesh *faces = hfdraco::AsMesh(reread.value().get());
+      if (faces != nullptr && faces->num_faces() > 0) {
+        DRACO_ASSIGN_OR_RETURN(ho.reference_surface,
+                               hfdraco::MakeReferenceSurface(*faces, ho.threads));
+      }
     }
   }
   ho.normal_quantization_bits = options.stock.normal_quantization_bits;

@@ -26,6 +26,16 @@
 
 namespace hfdraco {
 
+// A mesh's faces prepared as the encoder's reference surface (HeightFieldEncoderOptions::
+// reference_surface): their exact distance structure and their share of open-border edges.
+// Immutable; it holds no pointer to the mesh.
+class ReferenceSurface;
+
+// Errors (INVALID_PARAMETER): a mesh without faces, a non-finite vertex, a face index out of
+// range. `threads` <= 0: all cores; the result does not depend on it.
+draco::StatusOr<std::shared_ptr<const ReferenceSurface>> MakeReferenceSurface(
+    const draco::Mesh &mesh, int threads = 0);
+
 // What EncodeHeightField reports to HeightFieldEncoderOptions::progress while it runs.
 struct EncodeProgress {
   // What runs now: a geometry stage ("mls", "neighbours", "normals", "orientation", "partition",
@@ -76,6 +86,10 @@ struct HeightFieldEncoderOptions {
   // null and the input itself is a draco::Mesh with faces, its faces are used. Only kPoints
   // uses it. Must outlive the call.
   const draco::Mesh *reference_mesh = nullptr;
+  // The same surface prepared beforehand (MakeReferenceSurface), used instead of
+  // reference_mesh and of the input's faces: the mesh may then be freed before the encode
+  // (dragon: 17 MB less at the encoder's peak), and one preparation serves several encodes.
+  std::shared_ptr<const ReferenceSurface> reference_surface;
 
   // Open borders: support cells beyond where the input surface ends (holes, scan borders) are
   // left out (docs/geometry.md). 1 = on, 0 = off, -1 = automatic: on for point clouds and for

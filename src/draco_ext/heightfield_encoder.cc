@@ -33,6 +33,13 @@
 #include "hfdraco/hfdraco.h"
 
 namespace hfdraco {
+
+class ReferenceSurface {
+ public:
+  std::shared_ptr<const hf::TriangleMeshDistance> distance;
+  double open_border_fraction = 0.0;  // edges used by one face only, over all edges
+};
+
 namespace {
 
 // Draco's header and metadata in a height-field file: the container's bits that are not per
@@ -210,53 +217,24 @@ struct EncoderInput {
   double colour_reserve_bytes = 0;
 };
 
-// The faces of `options.reference_mesh`, else of `input` if it is a mesh, as a distance
-// structure; null if there are none or the metric does not use them.
+// The faces of `options.reference_surface`, else of `options.reference_mesh`, else of `input`
+// if it is a mesh, as a distance structure; null if there are none or the metric does not use
+// them.
 draco::StatusOr<std::shared_ptr<const hf::TriangleMeshDistance>> ReferenceMesh(
     const draco::PointCloud &input, const HeightFieldEncoderOptions &options,
     double *open_border_fraction) {
-  if (open_border_fraction != nullptr) *open_border_fraction = 0.0;
+  *open_border_fraction = 0.0;
   std::shared_ptr<const hf::TriangleMeshDistance> none;
   if (options.quality_metric != HeightFieldEncoderOptions::QualityMetric::kPoints) return none;
-  const draco::Mesh *mesh = options.reference_mesh;
-  if (mesh == nullptr) mesh = dynamic_cast<const draco::Mesh *>(&input);
-  if (mesh == nullptr || mesh->num_faces() == 0) return none;
-  DRACO_ASSIGN_OR_RETURN(hf::PointList vertices, ExtractPositions(*mesh));
-  std::vector<hf::MeshFace> faces(mesh->num_faces());
-  for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) faces[f.value()][k] = mesh->face(f)[k].value();
-  if (open_border_fraction != nullptr) {
-    // Edges used by one face only, over all edges (by vertex position, so that unwelded
-    // copies of a vertex count as one).
-    // Coincident vertices get one label: the one the k-d tree returns for their position.
-    std::vector<uint32_t> label(vertices.size());
-    const hf::KdTree3 tree(vertices);
-    for (size_t i = 0; i < vertices.size(); ++i) label[i] = tree.Nearest(vertices[i]).index;
-    std::vector<uint64_t> edges;
-    edges.reserve(3 * faces.size());
-    for (const hf::MeshFace &f : faces) {
-      for (int k = 0; k < 3; ++k) {
-        if (f[k] >= vertices.size() || f[(k + 1) % 3] >= vertices.size()) continue;
-        uint32_t a = label[f[k]], b = label[f[(k + 1) % 3]];
-        if (a == b) continue;
-        if (a > b) std::swap(a, b);
-        edges.push_back((uint64_t{a} << 32) | b);
-      }
-    }
-    std::sort(edges.begin(), edges.end());
-    size_t distinct = 0, single = 0;
-    for (size_t i = 0; i < edges.size();) {
-      size_t j = i;
-      while (j < edges.size() && edges[j] == edges[i]) ++j;
-      ++distinct;
-      single += (j - i == 1);
-      i = j;
-    }
-    *open_border_fraction = distinct ? static_cast<double>(single) / distinct : 0.0;
+  std::shared_ptr<const ReferenceSurface> surface = options.reference_surface;
+  if (surface == nullptr) {
+    const draco::Mesh *mesh = options.reference_mesh;
+    if (mesh == nullptr) mesh = dynamic_cast<const draco::Mesh *>(&input);
+    if (mesh == nullptr || mesh->num_faces() == 0) return none;
+    DRACO_ASSIGN_OR_RETURN(surface, MakeReferenceSurface(*mesh, options.threads));
   }
-  auto built = hf::TriangleMeshDistance::Build(vertices, faces, options.threads);
-  if (!built.ok()) return InvalidParameter("reference mesh: " + built.status().message());
-  return std::make_shared<const hf::TriangleMeshDistance>(std::move(built).value());
+  *open_border_fraction = surface->open_border_fraction;
+  return surface->distance;
 }
 
 draco::StatusOr<EncoderInput> PrepareInput(const draco::PointCloud &input,
@@ -1373,6 +1351,49 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
 }
 
 }  // namespace
+
+draco::StatusOr<std::shared_ptr<const ReferenceSurface>> MakeReferenceSurface(
+    const draco::Mesh &mesh, int threads) {
+  if (mesh.num_faces() == 0) return InvalidParameter("reference mesh: it has no faces");
+  auto surface = std::make_shared<ReferenceSurface>();
+  DRACO_ASSIGN_OR_RETURN(hf::PointList vertices, ExtractPositions(mesh));
+  std::vector<hf::MeshFace> faces(mesh.num_faces());
+  for (draco::FaceIndex f(0); f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) faces[f.value()][k] = mesh.face(f)[k].value();
+  {
+    // Edges used by one face only, over all edges (by vertex position, so that unwelded
+    // copies of a vertex count as one).
+    // Coincident vertices get one label: the one the k-d tree returns for their position.
+    std::vector<uint32_t> label(vertices.size());
+    const hf::KdTree3 tree(vertices);
+    for (size_t i = 0; i < vertices.size(); ++i) label[i] = tree.Nearest(vertices[i]).index;
+    std::vector<uint64_t> edges;
+    edges.reserve(3 * faces.size());
+    for (const hf::MeshFace &f : faces) {
+      for (int k = 0; k < 3; ++k) {
+        if (f[k] >= vertices.size() || f[(k + 1) % 3] >= vertices.size()) continue;
+        uint32_t a = label[f[k]], b = label[f[(k + 1) % 3]];
+        if (a == b) continue;
+        if (a > b) std::swap(a, b);
+        edges.push_back((uint64_t{a} << 32) | b);
+      }
+    }
+    std::sort(edges.begin(), edges.end());
+    size_t distinct = 0, single = 0;
+    for (size_t i = 0; i < edges.size();) {
+      size_t j = i;
+      while (j < edges.size() && edges[j] == edges[i]) ++j;
+      ++distinct;
+      single += (j - i == 1);
+      i = j;
+    }
+    surface->open_border_fraction = distinct ? static_cast<double>(single) / distinct : 0.0;
+  }
+  auto built = hf::TriangleMeshDistance::Build(vertices, faces, threads);
+  if (!built.ok()) return InvalidParameter("reference mesh: " + built.status().message());
+  surface->distance = std::make_shared<const hf::TriangleMeshDistance>(std::move(built).value());
+  return std::shared_ptr<const ReferenceSurface>(std::move(surface));
+}
 
 draco::Status EncodeHeightField(const draco::PointCloud &input,
                                 const HeightFieldEncoderOptions &options,
