@@ -241,6 +241,51 @@ TEST(HeightFields, SharedSurfaceAnalysisGivesTheSameResult) {
   EXPECT_FALSE(hf::AnalyzeSurface(PointList(), nullptr, options).ok());
 }
 
+// Without the support trim the grids read only the partition's first neighbours of each
+// point: an analysis cut to those (KeepForGrids) builds the same patches; with the trim, which
+// walks whole lists, the cut analysis is refused, and KeepForGrids leaves it whole.
+TEST(HeightFields, AnalysisKeptForGridsGivesTheSameResult) {
+  const auto s = hftest::SampleTorus(1.0, 0.4, 0.04);
+  hf::HeightFieldOptions options;
+  options.threads = 2;
+  options.parameterization.trim_support = false;
+  auto analysis = hf::AnalyzeSurface(s.points, nullptr, options);
+  ASSERT_TRUE(analysis.ok()) << analysis.status().message();
+  const hf::KnnGraph whole = analysis.value()->graph;
+  hf::KeepForGrids(options, analysis.value().get());
+  const hf::KnnGraph &cut = analysis.value()->graph;
+  const int kept = options.partition.boundary_neighbours;
+  ASSERT_LT(kept, whole.k);
+  EXPECT_EQ(cut.k, whole.k);
+  ASSERT_EQ(cut.neighbours.size(), s.points.size() * kept);
+  for (size_t i = 0; i < s.points.size(); i += 97) {
+    ASSERT_EQ(cut.end(i) - cut.begin(i), uint32_t(kept));
+    for (int e = 0; e < kept; ++e)
+      ASSERT_EQ(cut.neighbours[cut.begin(i) + e], whole.neighbours[whole.begin(i) + e]);
+  }
+  hf::HeightFieldOptions shared = options;
+  shared.analysis = analysis.value().get();
+  const hf::HeightFieldResult a = BuildOrFail(s.points, nullptr, options);
+  const hf::HeightFieldResult b = BuildOrFail(s.points, nullptr, shared);
+  ASSERT_EQ(a.patches.patches.size(), b.patches.patches.size());
+  for (size_t k = 0; k < a.patches.patches.size(); ++k) {
+    EXPECT_EQ(a.patches.patches[k].mask, b.patches.patches[k].mask);
+    EXPECT_EQ(a.patches.patches[k].heights, b.patches.patches[k].heights);  // bit for bit
+  }
+  shared.parameterization.trim_support = true;
+  const auto refused = hf::BuildHeightFields(s.points, nullptr, shared);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("cut for options without the support trim"),
+            std::string::npos)
+      << refused.status().message();
+  hf::HeightFieldOptions trimmed = options;
+  trimmed.parameterization.trim_support = true;
+  auto whole_analysis = hf::AnalyzeSurface(s.points, nullptr, trimmed);
+  ASSERT_TRUE(whole_analysis.ok());
+  hf::KeepForGrids(trimmed, whole_analysis.value().get());
+  EXPECT_EQ(whole_analysis.value()->graph.neighbours, whole.neighbours);
+}
+
 TEST(HeightFields, AdjustedFramesAreResampledAsGiven) {
   // The coder quantizes frames: emulate it by rounding origin, axes and cell size.
   const auto s = hftest::SampleSphere(1.0, 0.04);

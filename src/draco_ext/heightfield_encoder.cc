@@ -1432,6 +1432,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
                                         in.codec.geometry);
   if (!analysis_or.ok()) return ToDracoStatus(analysis_or.status());
   const std::unique_ptr<hf::SurfaceAnalysis> analysis = std::move(analysis_or).value();
+  hf::KeepForGrids(in.codec.geometry, analysis.get());
   in.codec.geometry.analysis = analysis.get();
   const QualityMeter meter(in.points, in.mesh.get(), options.threads, analysis->surface.get());
   const bool points_metric =
@@ -1572,6 +1573,12 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   if (second != nullptr && second->report.target_met && best->report.target_met &&
       second->error <= kCloseRatio * best->error)
     finalists.push_back(second);
+  // The finalists are coded from their prepared fields: no grid is built again, so the
+  // neighbour graph and the normals go (the MLS surface stays, for the meter). They stood
+  // at the trials' peak: 48 bytes per input point.
+  in.codec.geometry.analysis = nullptr;
+  analysis->graph = hf::KnnGraph();
+  hf::PointList().swap(analysis->oriented);
   std::vector<std::unique_ptr<Candidate>> finished;
   for (Candidate *f : finalists) {
     if (f->prepared == nullptr) return Error("internal: a chosen grid density's field is gone");

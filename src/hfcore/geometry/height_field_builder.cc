@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 
@@ -144,6 +145,22 @@ StatusOr<std::unique_ptr<SurfaceAnalysis>> AnalyzeSurface(const PointList &point
   return analysis;
 }
 
+namespace {
+
+int GridNeighbours(const HeightFieldOptions &options) {
+  return std::max(3, options.partition.boundary_neighbours);
+}
+
+}  // namespace
+
+void KeepForGrids(const HeightFieldOptions &options, SurfaceAnalysis *analysis) {
+  if (options.parameterization.trim_support) return;
+  const int limit = GridNeighbours(options);
+  if (limit >= analysis->graph.k) return;
+  analysis->graph.Truncate(limit);
+  analysis->neighbour_limit = limit;
+}
+
 StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const PointList *normals,
                                               const HeightFieldOptions &options) {
   const Clock::time_point t_total = Clock::now();
@@ -158,6 +175,13 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
                                                                options.reorient_input_normals)) {
     return InvalidArgument(
         "height-field builder: the surface analysis was made from other points or options");
+  } else if (analysis->neighbour_limit >= 0 &&
+             (options.parameterization.trim_support ||
+              GridNeighbours(options) > analysis->neighbour_limit)) {
+    return InvalidArgument(
+        "height-field builder: the surface analysis was cut for options without the support "
+        "trim and with at most " + std::to_string(analysis->neighbour_limit) +
+        " boundary neighbours");
   }
   const int threads = ResolveThreadCount(options.threads);
   HeightFieldResult result;

@@ -124,7 +124,15 @@ struct SurfaceAnalysis {
   bool normals_estimated = false;
   OrientationStats orientation;
   std::vector<StageTiming> stages;  // mls, neighbours, normals, orientation
+  int neighbour_limit = -1;  // >= 0: the graph's lists are cut to this many (KeepForGrids)
 };
+
+// For a caller that builds grids from one analysis with these options (any sampling scale):
+// drops what BuildHeightFields does not read. Without the support trim, which walks whole
+// neighbour lists, each list keeps only the partition's first boundary_neighbours (at least
+// 3, for its spacing): dragon, 19 -> 9 MB. BuildHeightFields refuses a cut analysis for
+// options that need more.
+void KeepForGrids(const HeightFieldOptions &options, SurfaceAnalysis *analysis);
 
 // Validates the input as BuildHeightFields does (same errors), then runs those stages.
 StatusOr<std::unique_ptr<SurfaceAnalysis>> AnalyzeSurface(const PointList &points,

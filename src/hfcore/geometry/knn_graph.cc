@@ -34,4 +34,18 @@ KnnGraph BuildKnnGraph(const PointList &points, const KdTree3 &tree, int k, int 
   return graph;
 }
 
+void KnnGraph::Truncate(int limit) {
+  const size_t n = size();
+  uint32_t out = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t first = offsets[i], kept = count(i, std::max(0, limit));
+    offsets[i] = out;
+    // out <= first: the copy runs forwards within the same array.
+    for (uint32_t e = 0; e < kept; ++e) neighbours[out++] = neighbours[first + e];
+  }
+  if (n > 0) offsets[n] = out;
+  neighbours.resize(out);
+  neighbours.shrink_to_fit();
+}
+
 }  // namespace hf

@@ -46,6 +46,9 @@ struct KnnGraph {
     for (uint32_t e = 0; e < n; ++e) sum += Distance(points, i, neighbours[begin(i) + e]);
     return n > 0 ? sum / n : 0.0;
   }
+  // Keeps the first `limit` (>= 0) neighbours of every point, nearest first as before, and
+  // frees the rest; k stays what the graph was built for.
+  void Truncate(int limit);
 };
 
 // Deterministic for any thread count.
