@@ -1245,6 +1245,12 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
         colour_section.distortion / std::max<double>(1.0, static_cast<double>(colours.points));
     rep.colour_resampling_mse = colours.resampling_mse;
   }
+  // The uncoded patches' points are done with (uncovered points, colours), and the layer's
+  // are appended exactly, not doubled: the three lists were the peak of a grid-search
+  // candidate (dragon at 2 bpp).
+  hf::PointList().swap(resampled);
+  std::vector<uint32_t>().swap(patch_of_point);
+  decoded_points.reserve(decoded_points.size() + layer.decoded.size());
   decoded_points.insert(decoded_points.end(), layer.decoded.begin(), layer.decoded.end());
   draco::PointCloud &decoded = *decoded_cloud;
   draco::PointAttribute *pos =
