@@ -871,6 +871,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       section = std::move(section_or).value();
       allocations.push_back({prepared, target.value, section});
     }
+    hf::PointList().swap(decoded_points);  // the last cut's: not beside the new ones
     auto decoded_or = hf::DecodePositionSection(&geometry, section.bytes.data(),
                                                 section.bytes.size(), &consumed, nullptr,
                                                 options.threads);

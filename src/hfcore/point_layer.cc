@@ -21,25 +21,28 @@ int LayerStepExponent(double lambda, const StreamHeader &stream) {
 UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patches,
                                     const PointList &resampled,
                                     const std::vector<uint32_t> &patch_of_point, int threads) {
-  // Candidates: farther than a cell from the nearest patch point. The per-point arrays are
-  // freed before the MLS surface below is built: that is the encoder's peak in its trials.
+  // Candidates: farther than a cell from the nearest patch point. Collected per block of
+  // input points and joined in order: no per-input-point array stands beside the surface
+  // below or the encoder's decoded points (17 bytes per input point were a grid-search
+  // candidate's peak, dragon at 2 bpp).
   UncoveredPoints out;
   std::vector<UncoveredPoints::Point> &uncovered = out.points;
-  {
-    std::vector<double> sq_dist(input.size(), 0.0), cell(input.size(), 0.0);
-    std::vector<uint8_t> candidate(input.size(), 1);
-    if (!resampled.empty()) {
-      const KdTree3 tree(resampled);
-      ParallelFor(input.size(), threads, [&](size_t i) {
+  if (resampled.empty()) {
+    for (size_t i = 0; i < input.size(); ++i)
+      uncovered.push_back({static_cast<uint32_t>(i), 0.0, 0.0});
+  } else {
+    constexpr size_t kBlock = 4096;
+    std::vector<std::vector<UncoveredPoints::Point>> blocks((input.size() + kBlock - 1) / kBlock);
+    const KdTree3 tree(resampled);
+    ParallelFor(blocks.size(), threads, [&](size_t b) {
+      const size_t end = std::min(input.size(), (b + 1) * kBlock);
+      for (size_t i = b * kBlock; i < end; ++i) {
         const Neighbour nb = tree.Nearest(input[i]);
         const double h = patches.patches[patch_of_point[nb.index]].frame.cell_size;
-        sq_dist[i] = nb.sq_dist;
-        cell[i] = h;
-        candidate[i] = nb.sq_dist > h * h;
-      });
-    }
-    for (size_t i = 0; i < input.size(); ++i)
-      if (candidate[i]) uncovered.push_back({static_cast<uint32_t>(i), sq_dist[i], cell[i]});
+        if (nb.sq_dist > h * h) blocks[b].push_back({static_cast<uint32_t>(i), nb.sq_dist, h});
+      }
+    });
+    for (const auto &block : blocks) uncovered.insert(uncovered.end(), block.begin(), block.end());
   }
   // What leaving a point out costs is its distance to the surface the decoded points define
   // (their MLS surface, as the metrics measure it), not to the nearest of them: across a gap
