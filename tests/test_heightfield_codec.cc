@@ -270,6 +270,15 @@ TEST(HeightFieldCodecMesh, PreparedReferenceSurfaceGivesTheSameFile) {
   const std::string message = out_of_range_refused.status().error_msg_string();
   EXPECT_NE(message.find("reference mesh: "), std::string::npos) << message;
   EXPECT_NE(message.find("out of range"), std::string::npos) << message;
+  std::unique_ptr<draco::Mesh> with_nan = hftest::MakeTorusMesh(8, 4, false, false);
+  const float nan_xyz[3] = {std::nanf(""), 0.f, 0.f};
+  draco::PointAttribute *position =
+      with_nan->attribute(with_nan->GetNamedAttributeId(draco::GeometryAttribute::POSITION));
+  position->SetAttributeValue(position->mapped_index(draco::PointIndex(3)), nan_xyz);
+  auto nan_refused = hfdraco::MakeReferenceSurface(*with_nan);
+  ASSERT_FALSE(nan_refused.ok());
+  EXPECT_NE(nan_refused.status().error_msg_string().find("non-finite"), std::string::npos)
+      << nan_refused.status().error_msg_string();
 }
 
 // -psnr with faces targets e_mesh_sym, as hfdraco_metrics measures it against the mesh: the

@@ -1367,6 +1367,10 @@ draco::StatusOr<std::shared_ptr<const ReferenceSurface>> MakeReferenceSurface(
   std::vector<hf::MeshFace> faces(mesh.num_faces());
   for (draco::FaceIndex f(0); f < mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) faces[f.value()][k] = mesh.face(f)[k].value();
+  // Built first: it checks the vertices (finite) and faces (in range) the count below uses.
+  auto built = hf::TriangleMeshDistance::Build(vertices, faces, threads);
+  if (!built.ok()) return InvalidParameter("reference mesh: " + built.status().message());
+  surface->distance = std::make_shared<const hf::TriangleMeshDistance>(std::move(built).value());
   {
     // Edges used by one face only, over all edges (by vertex position, so that unwelded
     // copies of a vertex count as one).
@@ -1396,9 +1400,6 @@ draco::StatusOr<std::shared_ptr<const ReferenceSurface>> MakeReferenceSurface(
     }
     surface->open_border_fraction = distinct ? static_cast<double>(single) / distinct : 0.0;
   }
-  auto built = hf::TriangleMeshDistance::Build(vertices, faces, threads);
-  if (!built.ok()) return InvalidParameter("reference mesh: " + built.status().message());
-  surface->distance = std::make_shared<const hf::TriangleMeshDistance>(std::move(built).value());
   return std::shared_ptr<const ReferenceSurface>(std::move(surface));
 }
 
