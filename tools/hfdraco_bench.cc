@@ -463,10 +463,13 @@ int main(int argc, char **argv) {
                  maybe_original.status().error_msg());
     return 1;
   }
-  const hf::PointList original = std::move(maybe_original).value();
+  hf::PointList original = std::move(maybe_original).value();
   std::printf("hfdraco_bench: %s, %zu points, bbox diagonal %.6g, %d run(s) per configuration\n\n",
               options.input.c_str(), original.size(), hf::ComputeBoundingBox(original).diagonal(),
               options.runs);
+  // Not beside the memory pass's children (24 bytes per point that no encode holds): taken
+  // again from the cloud for the metrics.
+  hf::PointList().swap(original);
   // Peak memory first: a child process inherits the parent's resident pages, so measure before
   // the mesh hierarchy below is built (it would count in every configuration).
   std::unique_ptr<draco::PointCloud> reference_geometry;
@@ -508,6 +511,7 @@ int main(int argc, char **argv) {
       if (!options.quiet) progress.Message(row_label("memory ", c) + line);
     }
   }
+  original = hfdraco::ExtractPositions(*pc).value();  // it succeeded above
   // The timed pass: a run's share of a row's progress, the rest for decoding and measuring.
   int runs_done = 0;
   if (!options.quiet) {
