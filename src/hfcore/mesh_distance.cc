@@ -170,17 +170,20 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vert
     mesh.vertices_ = vertices;
   }
   mesh.triangles_.resize(n);
+  mesh.triangle_face_.resize(n);
+  mesh.triangle_border_.resize(n);
   ParallelForRange(n, threads, 4096, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
       const BuildItem &item = items[i];
       const MeshFace &face = faces[item.face];
       StoredTriangle &t = mesh.triangles_[i];
       for (int c = 0; c < 3; ++c) t.vertex[c] = face[c];
-      t.face = item.face;
-      t.border = face_border[item.face];
-      if (vertex_border[face[0]]) t.border |= kVertexA;
-      if (vertex_border[face[1]]) t.border |= kVertexB;
-      if (vertex_border[face[2]]) t.border |= kVertexC;
+      mesh.triangle_face_[i] = item.face;
+      uint8_t border = face_border[item.face];
+      if (vertex_border[face[0]]) border |= kVertexA;
+      if (vertex_border[face[1]]) border |= kVertexB;
+      if (vertex_border[face[2]]) border |= kVertexC;
+      mesh.triangle_border_[i] = border;
     }
   });
   return mesh;
@@ -353,8 +356,8 @@ MeshClosestPoint TriangleMeshDistance::ClosestPointNear(const Vec3 &q, uint32_t 
   const Triangle t = Geometry(stored);
   uint8_t feature = 0;
   result.sq_distance = SquaredDistanceToTriangle(t, q, &result.point, &feature);
-  result.face = stored.face;
-  if ((feature & stored.border) != 0) {
+  result.face = triangle_face_[best];
+  if ((feature & triangle_border_[best]) != 0) {
     const Vec3 offset = q - result.point;
     const Vec3 normal = t.ab.cross(t.ac);
     const double along = offset.dot(normal);
@@ -423,7 +426,7 @@ void TriangleMeshDistance::LineHits(const Vec3 &origin, const Vec3 &direction, d
       if (v < -kEdgeSlack || u + v > 1.0 + kEdgeSlack) continue;
       const double t = tri.ac.dot(q) * inv;
       if (t < t_min || t > t_max) continue;
-      hits->push_back({t, normal.normalized(), triangles_[i].face});
+      hits->push_back({t, normal.normalized(), triangle_face_[i]});
     }
   }
 }

@@ -81,13 +81,13 @@ class TriangleMeshDistance {
                 std::vector<LineHit> *hits) const;
 
  private:
-  // One usable triangle as stored: its vertices by index into vertices_ (20 bytes instead of
-  // the 80 of its coordinates and edges: dragon's 871 k faces took 70 MB, a fifth of the
-  // encoder's peak), in the input face's order.
+  // One usable triangle as stored: its vertices by index into the vertex copy (12 bytes
+  // instead of the 80 of its coordinates and edges: dragon's 871 k faces took 70 MB, a fifth of
+  // the encoder's peak), in leaf order. Its input face and border bits, which only a result
+  // reads, lie apart (triangle_face_, triangle_border_): the searches stream 12 bytes per
+  // triangle, not 20.
   struct StoredTriangle {
     uint32_t vertex[3];
-    uint32_t face;   // index into the input faces
-    uint8_t border;  // which edges / vertices lie on an open border (kEdge* | kVertex* bits)
   };
   // Its geometry, made where a query needs it: vertex a and the edges b - a, c - a (the
   // rest is recomputed), the same doubles for every query.
@@ -132,6 +132,9 @@ class TriangleMeshDistance {
   std::vector<std::array<float, 3>> float_vertices_;
   PointList vertices_;
   std::vector<StoredTriangle> triangles_;  // in leaf order
+  std::vector<uint32_t> triangle_face_;     // index into the input faces, per triangle
+  // Which edges / vertices lie on an open border (kEdge* | kVertex* bits), per triangle.
+  std::vector<uint8_t> triangle_border_;
   std::vector<Node> nodes_;                // depth first; nodes_[0] is the root
   size_t faces_skipped_ = 0;
 };
