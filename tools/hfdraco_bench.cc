@@ -96,7 +96,9 @@ void Usage() {
       "  -csv FILE      also write the rows as CSV\n"
       "  -svg FILE      also write a rate-distortion plot (bpp against PSNR)\n"
       "  -threads N     threads for the metrics (default: all cores)\n"
-      "  -no_memory     do not measure peak memory (it re-runs each codec in a child process)\n"
+      "  -no_memory     do not measure peak memory (it re-runs each codec in a child process\n"
+      "                 holding the input point cloud; a height-field child reads MODEL's faces\n"
+      "                 and prepares them as hfdraco_encoder does)\n"
       "  -paint_colors  replace the input's colours by generated ones (a gradient on one half,\n"
       "                 a checkerboard on the other: hfdraco_make_surface -colors)\n"
       "  -skip_generic  drop the input's GENERIC attributes (a LAS file's intensity, returns...)\n"
@@ -298,14 +300,38 @@ double NowMs() {
   return std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count();
 }
 
+// The input's faces, the surface the height-field method's points metric resamples on (as
+// hfdraco_encoder does for a mesh file), read by the configurations when they run: the timed
+// pass gives the mesh (each encode prepares it, as its time should include), a memory child
+// the surface it prepared itself from the file and then freed the mesh (as hfdraco_encoder).
+struct HeightFieldReference {
+  const draco::Mesh *mesh = nullptr;
+  std::shared_ptr<const hfdraco::ReferenceSurface> surface;
+};
+
+// The faces of `path` as a reference surface; null without faces (or unreadable).
+std::shared_ptr<const hfdraco::ReferenceSurface> PrepareReference(const std::string &path,
+                                                                   int threads) {
+  auto read = hfdraco::ReadGeometryFile(path);
+  if (!read.ok()) return nullptr;
+  const draco::Mesh *mesh = hfdraco::AsMesh(read.value().get());
+  if (mesh == nullptr || mesh->num_faces() == 0) return nullptr;
+  auto surface = hfdraco::MakeReferenceSurface(*mesh, threads);
+  return surface.ok() ? surface.value() : nullptr;
+}
+
 // Peak resident set of one encode + decode, measured in a child process so that each
-// configuration gets its own figure. Includes the input model the parent had loaded.
-double MeasurePeakMib(const CodecConfig &config, const draco::PointCloud &pc) {
+// configuration gets its own figure. Includes the input point cloud the parent had loaded
+// (as a tool holds it); a height-field child prepares the input's faces itself (`reference`,
+// from `path`; the parent holds no mesh then).
+double MeasurePeakMib(const CodecConfig &config, const draco::PointCloud &pc,
+                      const std::string &path, int threads, HeightFieldReference *reference) {
   std::fflush(stdout);
   std::fflush(stderr);
   const pid_t pid = fork();
   if (pid < 0) return -1;
   if (pid == 0) {
+    if (config.codec == "heightfield") reference->surface = PrepareReference(path, threads);
     draco::EncoderBuffer buffer;
     std::vector<std::pair<std::string, std::string>> extra;
     if (!config.encode(pc, &buffer, &extra).ok()) _exit(1);
@@ -320,11 +346,10 @@ double MeasurePeakMib(const CodecConfig &config, const draco::PointCloud &pc) {
   return usage.ru_maxrss / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
-// `reference` (may be null): the input's faces, the surface the height-field method's points
-// metric resamples on (as hfdraco_encoder does for a mesh file). Height-field encodes report
-// to `*progress` when it is set (main sets it per pass).
+// Height-field encodes take the input's faces from `*reference` when they run (either member
+// may be null) and report to `*progress` when it is set (main sets both per pass).
 using EncodeProgressFn = std::function<void(const hfdraco::EncodeProgress &)>;
-std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *reference,
+std::vector<CodecConfig> BuildConfigs(const Options &o, const HeightFieldReference *reference,
                                       const EncodeProgressFn *progress, bool with_colour) {
   std::vector<CodecConfig> configs;
   auto stock = [&](hfdraco::StockMethod method, int qp) {
@@ -364,7 +389,6 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *refer
       const bool drop_colours = colour_codec == Options::ColourRow::kNone;
       ho.normals = normals;
       ho.threads = o.threads;
-      ho.reference_mesh = reference;
       ho.progress = [progress](const hfdraco::EncodeProgress &p) {
         if (*progress) (*progress)(p);
       };
@@ -382,8 +406,11 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *refer
                         : "");
       configs.push_back(
           {"heightfield", params,
-           [ho, drop_colours](const draco::PointCloud &pc, draco::EncoderBuffer *out,
-                              std::vector<std::pair<std::string, std::string>> *extra) {
+           [ho, drop_colours, reference](const draco::PointCloud &pc, draco::EncoderBuffer *out,
+                                         std::vector<std::pair<std::string, std::string>> *extra) {
+             hfdraco::HeightFieldEncoderOptions with_faces = ho;
+             with_faces.reference_mesh = reference->mesh;
+             with_faces.reference_surface = reference->surface;
              hfdraco::HeightFieldEncodeReport report;
              draco::PointCloud geometry_only;
              if (drop_colours) {
@@ -393,7 +420,8 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const draco::Mesh *refer
                      geometry_only.GetNamedAttributeId(draco::GeometryAttribute::COLOR));
              }
              const draco::Status status =
-                 hfdraco::EncodeHeightField(drop_colours ? geometry_only : pc, ho, out, &report);
+                 hfdraco::EncodeHeightField(drop_colours ? geometry_only : pc, with_faces, out,
+                                            &report);
              if (status.ok() && extra) {
                extra->clear();
                extra->emplace_back("patches", std::to_string(report.patches));
@@ -471,23 +499,15 @@ int main(int argc, char **argv) {
   // again from the cloud for the metrics.
   hf::PointList().swap(original);
   // Peak memory first: a child process inherits the parent's resident pages, so measure before
-  // the mesh hierarchy below is built (it would count in every configuration).
-  std::unique_ptr<draco::PointCloud> reference_geometry;
-  const draco::Mesh *reference = nullptr;
-  {
-    auto read = hfdraco::ReadGeometryFile(options.input);
-    if (read.ok()) {
-      reference_geometry = std::move(read).value();
-      reference = hfdraco::AsMesh(reference_geometry.get());
-      if (reference != nullptr && reference->num_faces() == 0) reference = nullptr;
-    }
-  }
+  // the input's faces and the mesh hierarchy below are read and built (they would count in every
+  // configuration).
+  HeightFieldReference reference;
   // Progress on stderr: a line per configuration as it finishes, in each pass, and the
   // progress of long encodes (the memory pass shows it from the child processes).
   hftools::ProgressLine progress("hfdraco_bench");
   EncodeProgressFn encode_progress;
   const std::vector<CodecConfig> configs =
-      BuildConfigs(options, reference, &encode_progress,
+      BuildConfigs(options, &reference, &encode_progress,
                    pc->GetNamedAttribute(draco::GeometryAttribute::COLOR) != nullptr);
   auto row_label = [&](const char *pass, size_t c) {
     return "hfdraco_bench: " + std::string(pass) + "[" + std::to_string(c + 1) + "/" +
@@ -504,7 +524,7 @@ int main(int argc, char **argv) {
     for (size_t c = 0; c < configs.size(); ++c) {
       progress.Restart(row_label("memory ", c));
       const double t0 = NowMs();
-      peak_mib[c] = MeasurePeakMib(configs[c], *pc);
+      peak_mib[c] = MeasurePeakMib(configs[c], *pc, options.input, options.threads, &reference);
       char line[96];
       std::snprintf(line, sizeof(line), ": peak %.1f MiB (%.2f s)", peak_mib[c],
                     (NowMs() - t0) / 1000.0);
@@ -512,6 +532,15 @@ int main(int argc, char **argv) {
     }
   }
   original = hfdraco::ExtractPositions(*pc).value();  // it succeeded above
+  std::unique_ptr<draco::PointCloud> reference_geometry;
+  {
+    auto read = hfdraco::ReadGeometryFile(options.input);
+    if (read.ok()) {
+      reference_geometry = std::move(read).value();
+      reference.mesh = hfdraco::AsMesh(reference_geometry.get());
+      if (reference.mesh != nullptr && reference.mesh->num_faces() == 0) reference.mesh = nullptr;
+    }
+  }
   // The timed pass: a run's share of a row's progress, the rest for decoding and measuring.
   int runs_done = 0;
   if (!options.quiet) {
