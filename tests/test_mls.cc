@@ -214,29 +214,47 @@ TEST(MlsRobustness, DuplicatePointsKeepAccuracy) {
   }
 }
 
-// Finding the spacing pass's neighbours again instead of keeping them gives the same surface:
-// every spacing, the median and the projections to the bit, also where clusters of duplicates
-// (12 copies: more than the neighbours counted) have no spacing of their own.
-TEST(MlsRobustness, SpacingWithoutKeptNeighboursIsTheSame) {
-  PointList points = hftest::SampleSphere(1.0, 0.04).points;
-  for (size_t i = 0; i < 40; ++i) points.insert(points.end(), 11, points[i * 97]);
-  hf::MlsOptions lean;
-  lean.keep_spacing_neighbours = false;
-  lean.threads = 2;
-  const MlsSurface kept(points), found_again(points, lean);
-  EXPECT_TRUE(hf::SameMlsSurface(kept.options(), found_again.options()));
-  ASSERT_EQ(kept.median_spacing(), found_again.median_spacing());
-  size_t zero_raw = 0;
-  for (size_t i = 0; i < points.size(); ++i) {
-    ASSERT_EQ(kept.spacing(i), found_again.spacing(i)) << i;
-    zero_raw += kept.spacing(i) == kept.median_spacing();
+// Spacings made on demand give the same surface: the projections to the bit (made first,
+// while the spacings are still partial), then every spacing and the median; also where
+// clusters of duplicates (12 copies: more than the neighbours counted) have no spacing of their
+// own and the median stands in.
+TEST(MlsRobustness, SpacingOnDemandIsTheSame) {
+  hf::MlsOptions on_demand;
+  on_demand.spacing_on_demand = true;
+  on_demand.threads = 2;
+  const PointList sphere = hftest::SampleSphere(1.0, 0.04).points;
+  PointList duplicated = sphere;
+  for (size_t i = 0; i < 40; ++i) duplicated.insert(duplicated.end(), 11, sphere[i * 97]);
+  for (const PointList *points : std::vector<const PointList *>{&sphere, &duplicated}) {
+    const MlsSurface all(*points), lazy(*points, on_demand);
+    EXPECT_TRUE(hf::SameMlsSurface(all.options(), lazy.options()));
+    const PointList directions = RandomDirections(300, 5);
+    std::vector<MlsProjection> projected(directions.size());
+    hf::ParallelFor(directions.size(), 2, [&](size_t k) {
+      projected[k] = lazy.Project(1.02 * directions[k]);
+    });
+    for (size_t k = 0; k < directions.size(); ++k) {
+      const MlsProjection a = all.Project(1.02 * directions[k]);
+      ASSERT_EQ(a.ok, projected[k].ok);
+      ASSERT_EQ(a.point, projected[k].point);
+      ASSERT_EQ(a.normal, projected[k].normal);
+    }
+    size_t median_stands_in = 0;
+    for (size_t i = 0; i < points->size(); ++i) {
+      ASSERT_EQ(all.spacing(i), lazy.spacing(i)) << i;
+      median_stands_in += all.spacing(i) == all.median_spacing();
+    }
+    ASSERT_EQ(all.median_spacing(), lazy.median_spacing());
+    if (points == &duplicated) {
+      EXPECT_GE(median_stands_in, 40u * 12);
+    }
   }
-  EXPECT_GE(zero_raw, 40u);  // the duplicates' spacing came from the median
-  for (const Vec3 &d : RandomDirections(300, 5)) {
-    const MlsProjection a = kept.Project(1.02 * d), b = found_again.Project(1.02 * d);
-    ASSERT_EQ(a.ok, b.ok);
-    ASSERT_EQ(a.point, b.point);
-  }
+  // All points coincident: no spacing anywhere, every projection fails in both.
+  const PointList same(30, Vec3(1, 2, 3));
+  const MlsSurface all(same), lazy(same, on_demand);
+  EXPECT_FALSE(lazy.Project(Vec3(1, 2, 3.1)).ok);
+  EXPECT_EQ(lazy.median_spacing(), 0.0);
+  EXPECT_EQ(all.median_spacing(), 0.0);
 }
 
 TEST(MlsRobustness, DegenerateInputFailsCleanly) {

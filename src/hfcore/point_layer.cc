@@ -52,7 +52,7 @@ UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patc
   // a cell of that surface is carried by the patches after all.
   if (!uncovered.empty() && resampled.size() >= 8) {
     MlsOptions mls = MetricsOptions().mls;
-    mls.keep_spacing_neighbours = false;  // at the encoder's peak, for few projections
+    mls.spacing_on_demand = true;  // for a few projections
     const MlsSurface surface(resampled, mls);
     const KdTree3 &tree = surface.tree();
     ParallelFor(uncovered.size(), threads, [&](size_t k) {

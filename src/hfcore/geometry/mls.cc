@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <mutex>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -128,6 +129,20 @@ MlsSurface::MlsSurface(const PointList &points, const MlsOptions &options)
   if (!(options_.support > 0.0)) options_.support = MlsOptions().support;
   if (!(options_.tolerance > 0.0)) options_.tolerance = MlsOptions().tolerance;
 
+  if (options_.spacing_on_demand) {
+    // Made where a projection needs them (Spacing), the same values as below.
+    raw_on_demand_.reset(new std::atomic<double>[points_.size()]);
+    spacing_on_demand_.reset(new std::atomic<double>[points_.size()]);
+    for (size_t i = 0; i < points_.size(); ++i) {
+      raw_on_demand_[i].store(kNotYet, std::memory_order_relaxed);
+      spacing_on_demand_[i].store(kNotYet, std::memory_order_relaxed);
+    }
+    return;
+  }
+  ComputeAllSpacings();
+}
+
+void MlsSurface::ComputeAllSpacings() const {
   const size_t n = points_.size();
   const size_t k = static_cast<size_t>(options_.spacing_neighbours) + 1;  // + the point itself
   spacing_.assign(n, 0.0);
@@ -138,54 +153,33 @@ MlsSurface::MlsSurface(const PointList &points, const MlsOptions &options)
   // min(k, n) neighbours.
   const size_t found = std::min(k, n);
   std::vector<double> raw(n, 0.0);
-  // One smoothing pass over the same neighbourhoods (positive values only, so that a cluster
-  // of duplicates does not drag its surroundings to zero).
-  auto smooth = [&](size_t i, const uint32_t *neighbourhood) {
-    double sum = 0.0;
-    int used = 0;
-    for (size_t j = 0; j < found; ++j) {
-      const double s = raw[neighbourhood[j]];
-      if (s > 0.0) {
-        sum += s;
-        ++used;
-      }
-    }
-    spacing_[i] = used > 0 ? sum / used : 0.0;
-  };
-  auto raw_spacing = [](const std::vector<Neighbour> &nb) {
-    double sum = 0.0;
-    for (size_t j = 1; j < nb.size(); ++j) sum += std::sqrt(nb[j].sq_dist);
-    return nb.size() > 1 ? sum / static_cast<double>(nb.size() - 1) : 0.0;
-  };
-  if (options_.keep_spacing_neighbours) {
-    // Finding the neighbours again instead of keeping them would save 36 bytes per point here
-    // but cost dragon at 2 bpp 9 % more encoder time.
+  {
     std::vector<uint32_t> neighbourhoods(n * found, 0);
     ParallelForRange(n, options_.threads, 1024, [&](size_t begin, size_t end) {
       std::vector<Neighbour> nb;
       for (size_t i = begin; i < end; ++i) {
         tree_->Knn(points_[i], k, &nb);
-        raw[i] = raw_spacing(nb);
+        double sum = 0.0;
+        for (size_t j = 1; j < nb.size(); ++j) sum += std::sqrt(nb[j].sq_dist);
+        raw[i] = nb.size() > 1 ? sum / static_cast<double>(nb.size() - 1) : 0.0;
         for (size_t j = 0; j < found; ++j) neighbourhoods[i * found + j] = nb[j].index;
       }
     });
-    ParallelFor(n, options_.threads, [&](size_t i) { smooth(i, &neighbourhoods[i * found]); });
-  } else {
-    ParallelForRange(n, options_.threads, 1024, [&](size_t begin, size_t end) {
-      std::vector<Neighbour> nb;
-      for (size_t i = begin; i < end; ++i) {
-        tree_->Knn(points_[i], k, &nb);
-        raw[i] = raw_spacing(nb);
+    // One smoothing pass over the same neighbourhoods (positive values only, so that a
+    // cluster of duplicates does not drag its surroundings to zero). Finding them again
+    // instead of keeping them would save 36 bytes per point here but cost dragon at 2 bpp 9 %
+    // more encoder time.
+    ParallelFor(n, options_.threads, [&](size_t i) {
+      double sum = 0.0;
+      int used = 0;
+      for (size_t j = 0; j < found; ++j) {
+        const double s = raw[neighbourhoods[i * found + j]];
+        if (s > 0.0) {
+          sum += s;
+          ++used;
+        }
       }
-    });
-    ParallelForRange(n, options_.threads, 1024, [&](size_t begin, size_t end) {
-      std::vector<Neighbour> nb;
-      std::vector<uint32_t> neighbourhood(found);
-      for (size_t i = begin; i < end; ++i) {
-        tree_->Knn(points_[i], k, &nb);
-        for (size_t j = 0; j < found; ++j) neighbourhood[j] = nb[j].index;
-        smooth(i, neighbourhood.data());
-      }
+      spacing_[i] = used > 0 ? sum / used : 0.0;
     });
   }
   // The median of the positive spacings, sorted in raw's place: the trials build surfaces at
@@ -202,12 +196,65 @@ MlsSurface::MlsSurface(const PointList &points, const MlsOptions &options)
   }
 }
 
+// Point i's raw spacing: the mean distance to its k - 1 nearest others, as ComputeAllSpacings.
+double MlsSurface::RawSpacing(size_t i, std::vector<Neighbour> *nb) const {
+  double raw = raw_on_demand_[i].load(std::memory_order_relaxed);
+  if (!std::isnan(raw)) return raw;
+  tree_->Knn(points_[i], static_cast<size_t>(options_.spacing_neighbours) + 1, nb);
+  double sum = 0.0;
+  for (size_t j = 1; j < nb->size(); ++j) sum += std::sqrt((*nb)[j].sq_dist);
+  raw = nb->size() > 1 ? sum / static_cast<double>(nb->size() - 1) : 0.0;
+  raw_on_demand_[i].store(raw, std::memory_order_relaxed);  // racing threads store the same
+  return raw;
+}
+
+double MlsSurface::Spacing(size_t i) const {
+  if (!options_.spacing_on_demand || all_spacings_.load(std::memory_order_acquire))
+    return spacing_[i];
+  const double known = spacing_on_demand_[i].load(std::memory_order_relaxed);
+  if (!std::isnan(known)) return known;
+  // The smoothing of ComputeAllSpacings over point i's neighbourhood; the raw spacings of its
+  // members from their own neighbourhoods (a buffer apart from the callers').
+  thread_local std::vector<Neighbour> own, member;
+  tree_->Knn(points_[i], static_cast<size_t>(options_.spacing_neighbours) + 1, &own);
+  double sum = 0.0;
+  int used = 0;
+  for (const Neighbour &nb : own) {
+    const double s = RawSpacing(nb.index, &member);
+    if (s > 0.0) {
+      sum += s;
+      ++used;
+    }
+  }
+  const double spacing = used > 0 ? sum / used : 0.0;
+  if (spacing > 0.0) {
+    spacing_on_demand_[i].store(spacing, std::memory_order_relaxed);
+    return spacing;
+  }
+  // No spacing of its own: the median of all stands in, which needs them all.
+  std::call_once(all_once_, [this] {
+    ComputeAllSpacings();
+    all_spacings_.store(true, std::memory_order_release);
+  });
+  return spacing_[i];
+}
+
+double MlsSurface::median_spacing() const {
+  if (options_.spacing_on_demand && !all_spacings_.load(std::memory_order_acquire)) {
+    std::call_once(all_once_, [this] {
+      ComputeAllSpacings();
+      all_spacings_.store(true, std::memory_order_release);
+    });
+  }
+  return median_spacing_;
+}
+
 MlsSurface::~MlsSurface() = default;
 
 double MlsSurface::InterpolateSpacing(const std::vector<Neighbour> &nb, size_t count) const {
   count = std::min(count, nb.size());
-  if (count == 0) return median_spacing_;
-  if (count == 1) return spacing_[nb[0].index];
+  if (count == 0) return median_spacing();
+  if (count == 1) return Spacing(nb[0].index);
   // Weights (1 - d²/d_last²)² vanish at the farthest neighbour used, so the interpolant is
   // continuous in the query position even where the neighbour set changes.
   const double last = nb[count - 1].sq_dist;
@@ -216,19 +263,19 @@ double MlsSurface::InterpolateSpacing(const std::vector<Neighbour> &nb, size_t c
     for (size_t j = 0; j + 1 < count; ++j) {
       const double t = 1.0 - nb[j].sq_dist / last;
       const double w = t * t;
-      sum += w * spacing_[nb[j].index];
+      sum += w * Spacing(nb[j].index);
       weight_sum += w;
     }
   }
   if (!(weight_sum > 0.0)) {
-    for (size_t j = 0; j < count; ++j) sum += spacing_[nb[j].index];
+    for (size_t j = 0; j < count; ++j) sum += Spacing(nb[j].index);
     return sum / static_cast<double>(count);
   }
   return sum / weight_sum;
 }
 
 double MlsSurface::SpacingAt(const Vec3 &q) const {
-  if (points_.empty() || !IsFinite(q)) return median_spacing_;
+  if (points_.empty() || !IsFinite(q)) return median_spacing();
   std::vector<Neighbour> &nb = ThreadScratch().spacing_neighbours;
   const size_t count = static_cast<size_t>(options_.spacing_neighbours) + 1;
   tree_->Knn(q, count, &nb);
@@ -368,7 +415,9 @@ bool MlsSurface::FitAt(const Vec3 &centre, LocalFit *fit, Neighbour *nearest) co
 MlsProjection MlsSurface::Project(const Vec3 &q, bool continue_previous) const {
   MlsProjection out;
   out.point = q;
-  if (points_.empty() || !(median_spacing_ > 0.0) || !IsFinite(q)) return out;
+  // The median is positive exactly when some point's spacing is (then every point's is): point
+  // 0's tells, without all of them for a surface that makes its spacings on demand.
+  if (points_.empty() || !(Spacing(0) > 0.0) || !IsFinite(q)) return out;
 
   // Fixed-point iteration x <- F(x) = foot point of q on the quadratic fitted around x. Where
   // the fit depends strongly on its centre (near boundaries, thin parts, sparse or noisy
@@ -395,7 +444,7 @@ MlsProjection MlsSurface::Project(const Vec3 &q, bool continue_previous) const {
       // Start at q when it is near the samples, else at its nearest sample: a kernel centred
       // far from every sample sees only a meaningless far-field average (or nothing).
       const double start_radius =
-          0.5 * options_.support * options_.kernel_scale * spacing_[nearest.index];
+          0.5 * options_.support * options_.kernel_scale * Spacing(nearest.index);
       if (nearest.sq_dist > start_radius * start_radius) {
         x = points_[nearest.index];
         if (!FitAt(x, &fit, &nearest)) return out;

@@ -11,7 +11,10 @@
 #ifndef HFCORE_GEOMETRY_MLS_H_
 #define HFCORE_GEOMETRY_MLS_H_
 
+#include <atomic>
+#include <limits>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include "hfcore/geometry/neighbours.h"
@@ -46,15 +49,15 @@ struct MlsOptions {
   // and such a point is far better than no projection.
   double loose_tolerance = 1e-3;
   int threads = 0;  // for the precomputation in the constructor; <= 0 = all cores
-  // The spacing pass keeps every point's neighbours for its smoothing step (36 bytes per
-  // point while the constructor runs) instead of finding them again: faster, unless the
-  // surface is made at a memory peak for a few projections (the encoder's uncovered points).
-  // The surface is the same either way.
-  bool keep_spacing_neighbours = true;
+  // The per-point spacings are made where projections need them, not all in the constructor:
+  // the same surface, for one that serves a few projections (the encoder's uncovered points:
+  // a few hundred on a surface of 200 k points). All are made at once where a point has no
+  // spacing of its own (its median then stands in) or median_spacing() is asked.
+  bool spacing_on_demand = false;
 };
 
 // Whether surfaces of the same points made with `a` and with `b` are the same surface (every
-// option but `threads` and `keep_spacing_neighbours`, which do not change the result).
+// option but `threads` and `spacing_on_demand`, which do not change the result).
 inline bool SameMlsSurface(const MlsOptions &a, const MlsOptions &b) {
   static_assert(sizeof(MlsOptions) == 72, "a new MlsOptions field: compare it here");
   return a.spacing_neighbours == b.spacing_neighbours && a.kernel_scale == b.kernel_scale &&
@@ -95,10 +98,10 @@ class MlsSurface {
   const MlsOptions &options() const { return options_; }
   // Local sample spacing of point i, and interpolated at an arbitrary position.
   // 0 only if every point of the set is at the same position.
-  double spacing(size_t i) const { return spacing_[i]; }
+  double spacing(size_t i) const { return Spacing(i); }
   double SpacingAt(const Vec3 &q) const;
   // Median of the per-point spacings (a global scale for the set).
-  double median_spacing() const { return median_spacing_; }
+  double median_spacing() const;
 
  private:
   struct LocalFit;
@@ -112,11 +115,22 @@ class MlsSurface {
   // (also when the fit fails, if the set is not empty).
   bool FitAt(const Vec3 &centre, LocalFit *fit, Neighbour *nearest) const;
 
+  // Every point's spacing and their median (the constructor's precomputation).
+  void ComputeAllSpacings() const;
+  double Spacing(size_t i) const;
+  double RawSpacing(size_t i, std::vector<Neighbour> *buffer) const;  // spacing_on_demand
+
   const PointList &points_;
   MlsOptions options_;
   std::unique_ptr<KdTree3> tree_;
-  std::vector<double> spacing_;
-  double median_spacing_ = 0.0;
+  // Made in the constructor, or by ComputeAllSpacings on demand (then all_spacings_ is set).
+  mutable std::vector<double> spacing_;
+  mutable double median_spacing_ = 0.0;
+  // spacing_on_demand: the values made so far (NaN: not yet), and whether all are made.
+  static constexpr double kNotYet = std::numeric_limits<double>::quiet_NaN();
+  std::unique_ptr<std::atomic<double>[]> raw_on_demand_, spacing_on_demand_;
+  mutable std::once_flag all_once_;
+  mutable std::atomic<bool> all_spacings_{false};
   uint64_t id_ = 0;  // unique per surface: whose candidates a thread's scratch holds
 };
 
