@@ -1583,7 +1583,7 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
     finalists.push_back(second);
   // The finalists are coded from their prepared fields: no grid is built again, so the
   // neighbour graph and the normals go (the MLS surface stays, for the meter). They stood
-  // at the trials' peak: 48 bytes per input point.
+  // at the trials' peak: 48 (graph cut by KeepForGrids) to 72 bytes per input point.
   in.codec.geometry.analysis = nullptr;
   analysis->graph = hf::KnnGraph();
   hf::PointList().swap(analysis->oriented);
