@@ -80,6 +80,14 @@ void FootPoint(const Vec6 &a, double uq, double vq, double zq, double uc, double
   *v_out = v;
 }
 
+// The raw spacing of a point from its nearest-first neighbour list: the mean distance to all
+// but the first (the point itself, or a copy of it).
+double MeanDistanceToOthers(const std::vector<Neighbour> &nb) {
+  double sum = 0.0;
+  for (size_t j = 1; j < nb.size(); ++j) sum += std::sqrt(nb[j].sq_dist);
+  return nb.size() > 1 ? sum / static_cast<double>(nb.size() - 1) : 0.0;
+}
+
 }  // namespace
 
 // A weighted quadratic height field over a weighted reference plane, fitted around a centre.
@@ -159,9 +167,7 @@ void MlsSurface::ComputeAllSpacings() const {
       std::vector<Neighbour> nb;
       for (size_t i = begin; i < end; ++i) {
         tree_->Knn(points_[i], k, &nb);
-        double sum = 0.0;
-        for (size_t j = 1; j < nb.size(); ++j) sum += std::sqrt(nb[j].sq_dist);
-        raw[i] = nb.size() > 1 ? sum / static_cast<double>(nb.size() - 1) : 0.0;
+        raw[i] = MeanDistanceToOthers(nb);
         for (size_t j = 0; j < found; ++j) neighbourhoods[i * found + j] = nb[j].index;
       }
     });
@@ -201,9 +207,7 @@ double MlsSurface::RawSpacing(size_t i, std::vector<Neighbour> *nb) const {
   double raw = raw_on_demand_[i].load(std::memory_order_relaxed);
   if (!std::isnan(raw)) return raw;
   tree_->Knn(points_[i], static_cast<size_t>(options_.spacing_neighbours) + 1, nb);
-  double sum = 0.0;
-  for (size_t j = 1; j < nb->size(); ++j) sum += std::sqrt((*nb)[j].sq_dist);
-  raw = nb->size() > 1 ? sum / static_cast<double>(nb->size() - 1) : 0.0;
+  raw = MeanDistanceToOthers(*nb);
   raw_on_demand_[i].store(raw, std::memory_order_relaxed);  // racing threads store the same
   return raw;
 }
@@ -232,20 +236,20 @@ double MlsSurface::Spacing(size_t i) const {
     return spacing;
   }
   // No spacing of its own: the median of all stands in, which needs them all.
+  EnsureAllSpacings();
+  return spacing_[i];
+}
+
+void MlsSurface::EnsureAllSpacings() const {
+  if (!options_.spacing_on_demand || all_spacings_.load(std::memory_order_acquire)) return;
   std::call_once(all_once_, [this] {
     ComputeAllSpacings();
     all_spacings_.store(true, std::memory_order_release);
   });
-  return spacing_[i];
 }
 
 double MlsSurface::median_spacing() const {
-  if (options_.spacing_on_demand && !all_spacings_.load(std::memory_order_acquire)) {
-    std::call_once(all_once_, [this] {
-      ComputeAllSpacings();
-      all_spacings_.store(true, std::memory_order_release);
-    });
-  }
+  EnsureAllSpacings();
   return median_spacing_;
 }
 

@@ -117,6 +117,7 @@ class MlsSurface {
 
   // Every point's spacing and their median (the constructor's precomputation).
   void ComputeAllSpacings() const;
+  void EnsureAllSpacings() const;  // spacing_on_demand: ComputeAllSpacings, once
   double Spacing(size_t i) const;
   double RawSpacing(size_t i, std::vector<Neighbour> *buffer) const;  // spacing_on_demand
 
