@@ -16,16 +16,20 @@ namespace hf {
 // position included), nearest first. Points with fewer than k others have fewer neighbours.
 struct KnnGraph {
   int k = 0;
-  std::vector<uint32_t> offsets;     // size n + 1: neighbours of i are [offsets[i], offsets[i+1])
+  // Every point has the same number of neighbours, min(k, n - 1) (or fewer after Truncate):
+  // the neighbours of i are neighbours[i * per_point, (i + 1) * per_point), with no offsets
+  // array (4 bytes per point: dragon 1.7 MB at the encoder's peak).
+  size_t points = 0;
+  uint32_t per_point = 0;
   std::vector<uint32_t> neighbours;  // point indices
 
-  size_t size() const { return offsets.empty() ? 0 : offsets.size() - 1; }
-  uint32_t begin(size_t i) const { return offsets[i]; }
-  uint32_t end(size_t i) const { return offsets[i + 1]; }
+  size_t size() const { return points; }
+  uint32_t begin(size_t i) const { return static_cast<uint32_t>(i * per_point); }
+  uint32_t end(size_t i) const { return static_cast<uint32_t>((i + 1) * per_point); }
   // Number of neighbours of i, at most `limit`.
-  uint32_t count(size_t i, int limit) const {
-    const uint32_t n = offsets[i + 1] - offsets[i];
-    return limit < 0 || static_cast<uint32_t>(limit) >= n ? n : static_cast<uint32_t>(limit);
+  uint32_t count(size_t /*i*/, int limit) const {
+    return limit < 0 || static_cast<uint32_t>(limit) >= per_point ? per_point
+                                                                  : static_cast<uint32_t>(limit);
   }
   // Distance from point i to point `neighbour` (one of its neighbours), as a float. Recomputed
   // from the graph's points rather than stored (dragon: 19 MB less; only mean spacings need
