@@ -137,16 +137,7 @@ MlsSurface::MlsSurface(const PointList &points, const MlsOptions &options)
   if (!(options_.support > 0.0)) options_.support = MlsOptions().support;
   if (!(options_.tolerance > 0.0)) options_.tolerance = MlsOptions().tolerance;
 
-  if (options_.spacing_on_demand) {
-    // Made where a projection needs them (Spacing), the same values as below.
-    raw_on_demand_.reset(new std::atomic<double>[points_.size()]);
-    spacing_on_demand_.reset(new std::atomic<double>[points_.size()]);
-    for (size_t i = 0; i < points_.size(); ++i) {
-      raw_on_demand_[i].store(kNotYet, std::memory_order_relaxed);
-      spacing_on_demand_[i].store(kNotYet, std::memory_order_relaxed);
-    }
-    return;
-  }
+  if (options_.spacing_on_demand) return;  // made where a projection needs them (Spacing)
   ComputeAllSpacings();
 }
 
@@ -204,19 +195,34 @@ void MlsSurface::ComputeAllSpacings() const {
 
 // Point i's raw spacing: the mean distance to its k - 1 nearest others, as ComputeAllSpacings.
 double MlsSurface::RawSpacing(size_t i, std::vector<Neighbour> *nb) const {
-  double raw = raw_on_demand_[i].load(std::memory_order_relaxed);
-  if (!std::isnan(raw)) return raw;
+  double raw = 0.0;
+  if (FindMade(raw_on_demand_, i, &raw)) return raw;
   tree_->Knn(points_[i], static_cast<size_t>(options_.spacing_neighbours) + 1, nb);
   raw = MeanDistanceToOthers(*nb);
-  raw_on_demand_[i].store(raw, std::memory_order_relaxed);  // racing threads store the same
+  Remember(&raw_on_demand_, i, raw);
   return raw;
+}
+
+bool MlsSurface::FindMade(const std::unordered_map<uint32_t, double> &made, size_t i,
+                          double *value) const {
+  std::lock_guard<std::mutex> lock(on_demand_mutex_);
+  const auto found = made.find(static_cast<uint32_t>(i));
+  if (found == made.end()) return false;
+  *value = found->second;
+  return true;
+}
+
+void MlsSurface::Remember(std::unordered_map<uint32_t, double> *made, size_t i,
+                          double value) const {
+  std::lock_guard<std::mutex> lock(on_demand_mutex_);
+  made->emplace(static_cast<uint32_t>(i), value);  // racing threads made the same value
 }
 
 double MlsSurface::Spacing(size_t i) const {
   if (!options_.spacing_on_demand || all_spacings_.load(std::memory_order_acquire))
     return spacing_[i];
-  const double known = spacing_on_demand_[i].load(std::memory_order_relaxed);
-  if (!std::isnan(known)) return known;
+  double known = 0.0;
+  if (FindMade(spacing_on_demand_, i, &known)) return known;
   // The smoothing of ComputeAllSpacings over point i's neighbourhood; the raw spacings of its
   // members from their own neighbourhoods (a buffer apart from the callers').
   thread_local std::vector<Neighbour> own, member;
@@ -232,7 +238,7 @@ double MlsSurface::Spacing(size_t i) const {
   }
   const double spacing = used > 0 ? sum / used : 0.0;
   if (spacing > 0.0) {
-    spacing_on_demand_[i].store(spacing, std::memory_order_relaxed);
+    Remember(&spacing_on_demand_, i, spacing);
     return spacing;
   }
   // No spacing of its own: the median of all stands in, which needs them all.

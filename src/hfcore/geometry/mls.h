@@ -15,6 +15,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <unordered_map>
 #include <vector>
 
 #include "hfcore/geometry/neighbours.h"
@@ -127,9 +128,13 @@ class MlsSurface {
   // Made in the constructor, or by ComputeAllSpacings on demand (then all_spacings_ is set).
   mutable std::vector<double> spacing_;
   mutable double median_spacing_ = 0.0;
-  // spacing_on_demand: the values made so far (NaN: not yet), and whether all are made.
-  static constexpr double kNotYet = std::numeric_limits<double>::quiet_NaN();
-  std::unique_ptr<std::atomic<double>[]> raw_on_demand_, spacing_on_demand_;
+  // spacing_on_demand: the values made so far, by point, and whether all are made. Maps, not
+  // arrays of the set's size: such a surface serves a few hundred projections over 10^5
+  // points or more (16 bytes per point at the encoder's peak, dragon at 2 bpp).
+  bool FindMade(const std::unordered_map<uint32_t, double> &made, size_t i, double *value) const;
+  void Remember(std::unordered_map<uint32_t, double> *made, size_t i, double value) const;
+  mutable std::mutex on_demand_mutex_;
+  mutable std::unordered_map<uint32_t, double> raw_on_demand_, spacing_on_demand_;
   mutable std::once_flag all_once_;
   mutable std::atomic<bool> all_spacings_{false};
   uint64_t id_ = 0;  // unique per surface: whose candidates a thread's scratch holds
