@@ -341,6 +341,41 @@ TEST(MeshDistance, AgreesWithBruteForce) {
   }
 }
 
+// Without face indices the distances, points, border flags and line hits are the same; only
+// the face a result names is gone.
+TEST(MeshDistance, DroppedFaceIndicesChangeNothingElse) {
+  TriangleMesh open = GridMesh(20, 0.05, 2);
+  const TriangleMeshDistance kept = BuildOrDie(open);
+  auto dropped_or = TriangleMeshDistance::Build(open.vertices, open.faces, 0,
+                                                TriangleMeshDistance::FaceIndices::kDropped);
+  ASSERT_TRUE(dropped_or.ok()) << dropped_or.status().message();
+  const TriangleMeshDistance &dropped = dropped_or.value();
+  EXPECT_EQ(dropped.faces_used(), kept.faces_used());
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.2, 1.2);
+  int beyond = 0;
+  for (int i = 0; i < 500; ++i) {
+    const Vec3 q(u(rng), u(rng), 0.1 * u(rng));
+    const hf::MeshClosestPoint a = kept.ClosestPoint(q), b = dropped.ClosestPoint(q);
+    EXPECT_EQ(a.sq_distance, b.sq_distance);
+    EXPECT_EQ(a.point, b.point);
+    EXPECT_EQ(a.beyond_border, b.beyond_border);
+    EXPECT_LT(a.face, open.faces.size());
+    EXPECT_EQ(b.face, TriangleMeshDistance::kNoFace);
+    beyond += b.beyond_border;
+  }
+  EXPECT_GT(beyond, 0);  // the queries reach past the grid's open border
+  std::vector<TriangleMeshDistance::LineHit> hits_kept, hits_dropped;
+  kept.LineHits(Vec3(0.33, 0.41, -1.0), Vec3(0, 0, 1), -10.0, 10.0, &hits_kept);
+  dropped.LineHits(Vec3(0.33, 0.41, -1.0), Vec3(0, 0, 1), -10.0, 10.0, &hits_dropped);
+  ASSERT_EQ(hits_kept.size(), hits_dropped.size());
+  ASSERT_FALSE(hits_dropped.empty());
+  for (size_t i = 0; i < hits_kept.size(); ++i) {
+    EXPECT_EQ(hits_kept[i].t, hits_dropped[i].t);
+    EXPECT_EQ(hits_dropped[i].face, TriangleMeshDistance::kNoFace);
+  }
+}
+
 TEST(MeshDistance, MeasureIsDeterministicAcrossThreadCounts) {
   const TriangleMeshDistance mesh = BuildOrDie(GridMesh(60, 0.02, 5));
   std::mt19937 rng(11);

@@ -563,7 +563,9 @@ int main(int argc, char **argv) {
     auto mesh = mesh_read.ok() ? hfdraco::ExtractTriangleMesh(*mesh_read.value())
                                : draco::StatusOr<hf::TriangleMesh>(mesh_read.status());
     if (mesh.ok() && !mesh.value().faces.empty()) {
-      auto built = hf::TriangleMeshDistance::Build(mesh.value(), options.threads);
+      auto built = hf::TriangleMeshDistance::Build(
+          mesh.value().vertices, mesh.value().faces, options.threads,
+          hf::TriangleMeshDistance::FaceIndices::kDropped);
       if (!built.ok()) {
         std::fprintf(stderr, "Error: %s: %s\n", options.input.c_str(),
                      built.status().message().c_str());

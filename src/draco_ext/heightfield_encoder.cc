@@ -1368,7 +1368,9 @@ draco::StatusOr<std::shared_ptr<const ReferenceSurface>> MakeReferenceSurface(
   for (draco::FaceIndex f(0); f < mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) faces[f.value()][k] = mesh.face(f)[k].value();
   // Built first: it checks the vertices (finite) and faces (in range) the count below uses.
-  auto built = hf::TriangleMeshDistance::Build(vertices, faces, threads);
+  // Distances and borders only: no face index per triangle.
+  auto built = hf::TriangleMeshDistance::Build(vertices, faces, threads,
+                                               hf::TriangleMeshDistance::FaceIndices::kDropped);
   if (!built.ok()) return InvalidParameter("reference mesh: " + built.status().message());
   surface->distance = std::make_shared<const hf::TriangleMeshDistance>(std::move(built).value());
   {

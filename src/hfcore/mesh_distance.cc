@@ -82,7 +82,8 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const TriangleMesh &m
 
 StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vertices,
                                                            const std::vector<MeshFace> &faces,
-                                                           int threads) {
+                                                           int threads,
+                                                           FaceIndices face_indices) {
   for (size_t i = 0; i < vertices.size(); ++i) {
     if (!IsFinite(vertices[i])) {
       return InvalidArgument("mesh vertex " + std::to_string(i) + " has a non-finite coordinate");
@@ -170,7 +171,7 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vert
     mesh.vertices_ = vertices;
   }
   mesh.triangles_.resize(n);
-  mesh.triangle_face_.resize(n);
+  if (face_indices == FaceIndices::kKept) mesh.triangle_face_.resize(n);
   mesh.triangle_border_.resize(n);
   ParallelForRange(n, threads, 4096, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
@@ -178,7 +179,7 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vert
       const MeshFace &face = faces[item.face];
       StoredTriangle &t = mesh.triangles_[i];
       for (int c = 0; c < 3; ++c) t.vertex[c] = face[c];
-      mesh.triangle_face_[i] = item.face;
+      if (face_indices == FaceIndices::kKept) mesh.triangle_face_[i] = item.face;
       uint8_t border = face_border[item.face];
       if (vertex_border[face[0]]) border |= kVertexA;
       if (vertex_border[face[1]]) border |= kVertexB;
@@ -356,7 +357,7 @@ MeshClosestPoint TriangleMeshDistance::ClosestPointNear(const Vec3 &q, uint32_t 
   const Triangle t = Geometry(stored);
   uint8_t feature = 0;
   result.sq_distance = SquaredDistanceToTriangle(t, q, &result.point, &feature);
-  result.face = triangle_face_[best];
+  result.face = triangle_face_.empty() ? kNoFace : triangle_face_[best];
   if ((feature & triangle_border_[best]) != 0) {
     const Vec3 offset = q - result.point;
     const Vec3 normal = t.ab.cross(t.ac);
@@ -426,7 +427,7 @@ void TriangleMeshDistance::LineHits(const Vec3 &origin, const Vec3 &direction, d
       if (v < -kEdgeSlack || u + v > 1.0 + kEdgeSlack) continue;
       const double t = tri.ac.dot(q) * inv;
       if (t < t_min || t > t_max) continue;
-      hits->push_back({t, normal.normalized(), triangle_face_[i]});
+      hits->push_back({t, normal.normalized(), triangle_face_.empty() ? kNoFace : triangle_face_[i]});
     }
   }
 }

@@ -27,7 +27,7 @@ struct TriangleMesh {
 struct MeshClosestPoint {
   double sq_distance = 0;  // squared distance; +infinity for a mesh without faces
   Vec3 point = Vec3::Zero();
-  uint32_t face = 0;  // index into the faces given to Build
+  uint32_t face = 0;  // index into the faces given to Build (kNoFace if it kept none)
   // The query lies beyond an open border of the mesh (past a hole or a scan border): its
   // closest point is on an edge of only one usable face, or on a vertex of such an edge, and
   // the offset to it is not along the normal of the closest face (more than 1e-6 of it lies in
@@ -45,8 +45,13 @@ class TriangleMeshDistance {
   // and skipped: they add no surface that their edges' other faces do not already have.
   // A mesh without (usable) faces builds; every distance to it is +infinity (empty() is true).
   // Up to `threads` threads (<= 0: all cores) build the hierarchy; it is the same for any count.
+  // FaceIndices::kDropped keeps no input face index per triangle (4 bytes each: dragon's
+  // 871 k faces 3.5 MB at the encoder's peak): results then name none (kNoFace).
+  enum class FaceIndices { kKept, kDropped };
+  static constexpr uint32_t kNoFace = 0xffffffffu;
   static StatusOr<TriangleMeshDistance> Build(const PointList &vertices,
-                                              const std::vector<MeshFace> &faces, int threads = 0);
+                                              const std::vector<MeshFace> &faces, int threads = 0,
+                                              FaceIndices face_indices = FaceIndices::kKept);
   static StatusOr<TriangleMeshDistance> Build(const TriangleMesh &mesh, int threads = 0);
 
   TriangleMeshDistance() = default;
@@ -75,7 +80,7 @@ class TriangleMeshDistance {
   struct LineHit {
     double t;
     Vec3 normal;  // unit normal of the crossed face, by its winding (b - a) x (c - a)
-    uint32_t face;
+    uint32_t face;  // kNoFace if Build kept none
   };
   void LineHits(const Vec3 &origin, const Vec3 &direction, double t_min, double t_max,
                 std::vector<LineHit> *hits) const;
@@ -132,7 +137,7 @@ class TriangleMeshDistance {
   std::vector<std::array<float, 3>> float_vertices_;
   PointList vertices_;
   std::vector<StoredTriangle> triangles_;  // in leaf order
-  std::vector<uint32_t> triangle_face_;     // index into the input faces, per triangle
+  std::vector<uint32_t> triangle_face_;     // index into the input faces, per triangle, or empty
   // Which edges / vertices lie on an open border (kEdge* | kVertex* bits), per triangle.
   std::vector<uint8_t> triangle_border_;
   std::vector<Node> nodes_;                // depth first; nodes_[0] is the root

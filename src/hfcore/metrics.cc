@@ -194,7 +194,8 @@ StatusOr<GeometryErrors> ComputeGeometryErrors(const PointList &original, const 
   const TriangleMeshDistance *mesh = options.original_mesh_distance;
   if (mesh == nullptr && options.original_mesh != nullptr) {
     StatusOr<TriangleMeshDistance> built =
-        TriangleMeshDistance::Build(*options.original_mesh, threads);
+        TriangleMeshDistance::Build(options.original_mesh->vertices, options.original_mesh->faces,
+                                    threads, TriangleMeshDistance::FaceIndices::kDropped);
     if (!built.ok()) return InvalidArgument("original " + built.status().message());
     built_mesh.reset(new TriangleMeshDistance(std::move(built).value()));
     mesh = built_mesh.get();
