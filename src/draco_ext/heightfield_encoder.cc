@@ -753,6 +753,21 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   std::vector<uint32_t> patch_of_point;
   hf::PointList resampled;
   size_t consumed = 0;
+  // The uncovered points depend on the patches only: found once per patch set, when it comes
+  // into use, before a cut decodes the points beside the surface they are found on (dragon at
+  // 2 bpp: that was a grid candidate's peak).
+  struct UncoveredMemo {
+    const hf::PreparedHeightField *prepared;
+    hf::UncoveredPoints uncovered;
+  };
+  std::vector<UncoveredMemo> uncovered_memos;  // of the fields in use (each assigned once)
+  auto uncovered_of = [&](const hf::PreparedHeightField *p) -> const hf::UncoveredPoints & {
+    for (const UncoveredMemo &m : uncovered_memos)
+      if (m.prepared == p) return m.uncovered;
+    uncovered_memos.push_back(
+        {p, hf::FindUncoveredPoints(points, p->patches, resampled, patch_of_point, options.threads)});
+    return uncovered_memos.back().uncovered;
+  };
   auto use_patches = [&](const hf::PreparedHeightField *p) -> draco::Status {
     prepared = p;
     auto geometry_or = hf::ParseGeometrySection(p->geometry_section.data(),
@@ -761,6 +776,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     if (!geometry_or.ok()) return ToDracoStatus(geometry_or.status());
     geometry = std::move(geometry_or).value();
     resampled = hf::ReconstructPoints(p->patches, &patch_of_point);
+    uncovered_of(p);
     return draco::OkStatus();
   };
   DRACO_RETURN_IF_ERROR(use_patches(&full));
@@ -801,11 +817,6 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     hf::PositionSection section;
   };
   std::vector<AllocationMemo> allocations;  // of the fields in use (each assigned once)
-  struct UncoveredMemo {
-    const hf::PreparedHeightField *prepared;
-    hf::UncoveredPoints uncovered;
-  };
-  std::vector<UncoveredMemo> uncovered_memos;  // likewise
   // A field slot about to be assigned again: what was remembered of it is forgotten.
   auto forget = [&](const hf::PreparedHeightField *slot) {
     allocations.erase(std::remove_if(allocations.begin(), allocations.end(),
@@ -858,6 +869,9 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       target.value = std::floor(std::max(0.0, file_bytes - overhead_bytes));
       position_budget = target.value;
     }
+    // The last cut's points go first: not beside the allocation's coder state (the peak of a
+    // grid-search candidate, dragon at 2 bpp) or the new points.
+    hf::PointList().swap(decoded_points);
     // The trials return to cuts made before (the patches without a layer, in the same
     // budget): their sections are remembered, as the allocation is the cut's costliest part.
     const AllocationMemo *memo = nullptr;
@@ -871,7 +885,6 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       section = std::move(section_or).value();
       allocations.push_back({prepared, target.value, section});
     }
-    hf::PointList().swap(decoded_points);  // the last cut's: not beside the new ones
     auto decoded_or = hf::DecodePositionSection(&geometry, section.bytes.data(),
                                                 section.bytes.size(), &consumed, nullptr,
                                                 options.threads);
@@ -884,17 +897,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     const size_t max_bytes = lossless || quality_target
                                  ? SIZE_MAX
                                  : static_cast<size_t>(0.5 * position_budget);
-    // The uncovered points depend on the patches only: found once per patch set.
-    const UncoveredMemo *memo = nullptr;
-    for (const UncoveredMemo &m : uncovered_memos)
-      if (m.prepared == prepared) memo = &m;
-    if (memo == nullptr) {
-      uncovered_memos.push_back({prepared, hf::FindUncoveredPoints(points, prepared->patches,
-                                                                   resampled, patch_of_point,
-                                                                   options.threads)});
-      memo = &uncovered_memos.back();
-    }
-    auto layer_or = hf::ChoosePointLayer(prepared->stream, points, memo->uncovered,
+    auto layer_or = hf::ChoosePointLayer(prepared->stream, points, uncovered_of(prepared),
                                          lossless ? 0.0 : section.lambda, max_bytes, step_offset);
     if (!layer_or.ok()) return ToDracoStatus(layer_or.status());
     return std::move(layer_or).value();
@@ -1479,6 +1482,9 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
     pass.prepared_out = &c->prepared;
     DRACO_RETURN_IF_ERROR(
         EncodeWithInput(input, in, options, &c->bytes, &c->report, &decoded, &meter, pass));
+    // Held for the trials (if it stays among the best two) beside the next candidates: without
+    // what its masks and heights give again (dragon at 2 bpp: 7 MB at the encoder's peak).
+    if (c->prepared != nullptr) hf::ReleaseTransforms(c->prepared.get());
     if (tried.empty() && c->report.output_points > 0) {
       // Other attributes (normals, colours) cost bits per decoded point too, a bit per point
       // each or more, which a denser grid multiplies.
@@ -1592,6 +1598,8 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   std::vector<std::unique_ptr<Candidate>> finished;
   for (Candidate *f : finalists) {
     if (f->prepared == nullptr) return Error("internal: a chosen grid density's field is gone");
+    DRACO_RETURN_IF_ERROR(
+        ToDracoStatus(hf::RestoreTransforms(f->prepared.get(), options.threads)));
     SetSamplingScale(f->scale, options, &in.codec);
     auto done = std::make_unique<Candidate>();
     done->scale = f->scale;

@@ -165,15 +165,21 @@ void PrecompensateSmoothing(const MlsOptions &mls_options, int threads, PatchSet
 
 namespace {
 
+// A patch's wavelet layout and transform at `levels`.
+Status Transform(const StreamHeader &stream, const Patch &p, int levels, WaveletLayout *layout,
+                 std::vector<double> *coefficients) {
+  HF_ASSIGN_OR_RETURN(*layout, MakeWaveletLayout(p.mask, p.frame.width, p.frame.height,
+                                                 stream.wavelet, levels));
+  *coefficients = p.heights;
+  return ForwardWavelet(*layout, coefficients);
+}
+
 // A patch's wavelet transform at `levels` and its full embedded stream.
 Status TransformAndEncode(const StreamHeader &stream, const Patch &p, int levels,
                           WaveletLayout *layout, std::vector<double> *coefficients,
                           TarpEncoding *encoding, double *wavelet_seconds, double *tarp_seconds) {
   auto ts = std::chrono::steady_clock::now();
-  HF_ASSIGN_OR_RETURN(*layout, MakeWaveletLayout(p.mask, p.frame.width, p.frame.height,
-                                                 stream.wavelet, levels));
-  *coefficients = p.heights;
-  HF_RETURN_IF_ERROR(ForwardWavelet(*layout, coefficients));
+  HF_RETURN_IF_ERROR(Transform(stream, p, levels, layout, coefficients));
   *wavelet_seconds = Seconds(ts);
   ts = std::chrono::steady_clock::now();
   HF_ASSIGN_OR_RETURN(*encoding, EncodeTarp(*layout, *coefficients, stream.height_min_exponent));
@@ -406,6 +412,27 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
     out.tarp_seconds += tarp_time[i];
   }
   return out;
+}
+
+void ReleaseTransforms(PreparedHeightField *prepared) {
+  std::vector<WaveletLayout>().swap(prepared->layouts);
+  std::vector<std::vector<double>>().swap(prepared->coefficients);
+}
+
+Status RestoreTransforms(PreparedHeightField *prepared, int threads) {
+  PreparedHeightField &p = *prepared;
+  const size_t n = p.patches.patches.size();
+  if (p.layouts.size() == n && p.coefficients.size() == n) return Status::Ok();
+  if (p.headers.size() != n) return InternalError("RestoreTransforms: headers do not match");
+  p.layouts.resize(n);
+  p.coefficients.resize(n);
+  std::vector<Status> statuses(n);
+  ParallelFor(n, threads, [&](size_t i) {
+    statuses[i] = Transform(p.stream, p.patches.patches[i], PatchWaveletLevels(p.stream, p.headers[i]),
+                            &p.layouts[i], &p.coefficients[i]);
+  });
+  for (const Status &st : statuses) HF_RETURN_IF_ERROR(st);
+  return Status::Ok();
 }
 
 StatusOr<PositionSection> AssemblePositionSection(const PreparedHeightField &prepared,

@@ -60,6 +60,13 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
                                                  const PointList *normals,
                                                  const CodecOptions &options);
 
+// A field's wavelet layouts and coefficients follow from its masks, heights and headers: a
+// field held for later (the grid search's best candidates) drops them, 9 bytes per grid cell
+// and more, and gets them back before it is coded, the same to the bit (RestoreTransforms
+// does nothing where they are there).
+void ReleaseTransforms(PreparedHeightField *prepared);
+Status RestoreTransforms(PreparedHeightField *prepared, int threads);
+
 // Bits a patch costs whatever its heights: its header (frame) and its mask.
 double PatchSideBits(const PreparedHeightField &prepared, size_t patch);
 

@@ -94,9 +94,13 @@ Status ValidatePatchSet(const PatchSet &set) {
 }
 
 PointList ReconstructPoints(const PatchSet &set, std::vector<uint32_t> *patch_of_point) {
+  const size_t count = set.MaskedCount();
   PointList points;
-  points.reserve(set.MaskedCount());
-  if (patch_of_point) patch_of_point->clear();
+  points.reserve(count);
+  if (patch_of_point) {
+    patch_of_point->clear();
+    patch_of_point->reserve(count);
+  }
   for (size_t k = 0; k < set.patches.size(); ++k) {
     const Patch &patch = set.patches[k];
     const PatchFrame &f = patch.frame;
