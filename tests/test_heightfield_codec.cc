@@ -525,6 +525,41 @@ TEST(HeightFieldAttributes, NormalsAndColoursReachTheDecodedPoints) {
   EXPECT_GT(worst_normal, 0.95);  // 8-bit quantized normals of a sphere
 }
 
+// A cloud handed over (its positions freed once read) gives the same file, with the other
+// attributes carried or coded on the grid; a null cloud is an error.
+TEST(HeightFieldAttributes, HandedOverCloudGivesTheSameFile) {
+  const hftest::SampledSurface sphere = hftest::SampleSphere(1.0, 0.04);
+  auto make = [&]() {
+    std::unique_ptr<draco::PointCloud> pc =
+        hftest::MakeDracoPointCloud(sphere.points, sphere.normals);
+    draco::GeometryAttribute colour;
+    colour.Init(draco::GeometryAttribute::COLOR, nullptr, 3, draco::DT_UINT8, true, 3, 0);
+    const int colour_id = pc->AddAttribute(colour, true, pc->num_points());
+    for (uint32_t i = 0; i < pc->num_points(); ++i) {
+      const uint8_t rgb[3] = {static_cast<uint8_t>(100 + 100 * sphere.points[i].x()),
+                              static_cast<uint8_t>(sphere.points[i].y() > 0 ? 200 : 10), 7};
+      pc->attribute(colour_id)->SetAttributeValue(draco::AttributeValueIndex(i), rgb);
+    }
+    return pc;
+  };
+  for (const auto codec : {hfdraco::HeightFieldEncoderOptions::ColourCodec::kDraco,
+                           hfdraco::HeightFieldEncoderOptions::ColourCodec::kHeightField}) {
+    hfdraco::HeightFieldEncoderOptions o;
+    o.bits_per_point = 12.0;
+    o.colour_codec = codec;
+    const std::string expected = Encode(*make(), o);
+    draco::EncoderBuffer buffer;
+    const draco::Status status = hfdraco::EncodeHeightField(make(), o, &buffer);
+    ASSERT_TRUE(status.ok()) << status.error_msg_string();
+    EXPECT_EQ(std::string(buffer.data(), buffer.size()), expected);
+  }
+  draco::EncoderBuffer buffer;
+  const draco::Status null_input =
+      hfdraco::EncodeHeightField(std::unique_ptr<draco::PointCloud>(), {}, &buffer);
+  EXPECT_FALSE(null_input.ok());
+  EXPECT_NE(null_input.error_msg_string().find("no point cloud"), std::string::npos);
+}
+
 // Points that are no surface: a plane with isolated points above it and a colour per point.
 // The patches carry the plane, the point layer the isolated points, each with its own colour;
 // at 8 bpp none is left out, and the report's counts add up.

@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "draco/core/encoder_buffer.h"
@@ -263,8 +264,9 @@ void AppendQuantization(const char *what, int bits, bool present, bool deleted,
 // The one place that knows the encoding methods. A non-stock method (e.g. "heightfield") gets
 // its branch here; `details` receives method-specific summary lines.
 draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
-                                      draco::PointCloud *geometry, draco::EncoderBuffer *out,
-                                      std::string *details) {
+                                      std::unique_ptr<draco::PointCloud> input,
+                                      draco::EncoderBuffer *out, std::string *details) {
+  draco::PointCloud *geometry = input.get();
   const draco::Mesh *mesh = hfdraco::AsMesh(geometry);
   if (mesh && mesh->num_faces() > 0 && !options.read.as_point_cloud) {
     return draco::Status(draco::Status::INVALID_PARAMETER,
@@ -317,8 +319,22 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
                 resampled.patch_table.c_str());
   }
   if (!options.quiet) std::fprintf(stderr, "hfdraco_encoder: encoding (height-field method)\n");
+  // The attributes other than positions by name (a LAS file's by its own), for a warning
+  // below: the cloud is handed over to the encoder, which frees its positions once read.
+  std::vector<std::pair<draco::GeometryAttribute::Type, std::string>> attribute_names;
+  for (int i = 0; i < geometry->num_attributes(); ++i) {
+    const auto type = geometry->attribute(i)->attribute_type();
+    if (type == draco::GeometryAttribute::POSITION) continue;
+    std::string name = draco::GeometryAttribute::TypeToString(type);
+    const draco::AttributeMetadata *m = geometry->GetAttributeMetadataByAttributeId(i);
+    std::string label;
+    if (m != nullptr && m->GetEntryString(hfdraco::kLasAttributeNameKey, &label))
+      name += " " + label;
+    attribute_names.emplace_back(type, name);
+  }
+  geometry = nullptr;
   hfdraco::HeightFieldEncodeReport r;
-  DRACO_RETURN_IF_ERROR(hfdraco::EncodeHeightField(*geometry, ho, out, &r));
+  DRACO_RETURN_IF_ERROR(hfdraco::EncodeHeightField(std::move(input), ho, out, &r));
   progress.Finish();
   if (!options.quiet) std::fprintf(stderr, "%s", r.geometry_report.c_str());
   char line[256];
@@ -372,17 +388,9 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
                                    static_cast<double>(std::max<size_t>(1, r.input_points));
       std::string names;
       if (attribute_bpp >= 0.25 * r.target_bits_per_point) {
-        for (int i = 0; i < geometry->num_attributes(); ++i) {
-          const draco::PointAttribute *a = geometry->attribute(i);
-          const auto type = a->attribute_type();
-          if (type == draco::GeometryAttribute::POSITION) continue;
+        for (const auto &[type, name] : attribute_names) {
           if (type == draco::GeometryAttribute::COLOR && r.colour_coded) continue;
           if (type == draco::GeometryAttribute::NORMAL && r.normals_derived) continue;
-          std::string name = draco::GeometryAttribute::TypeToString(type);
-          const draco::AttributeMetadata *m = geometry->GetAttributeMetadataByAttributeId(i);
-          std::string label;
-          if (m != nullptr && m->GetEntryString(hfdraco::kLasAttributeNameKey, &label))
-            name += " " + label;
           names += (names.empty() ? "" : ", ") + name;
         }
       }
@@ -427,9 +435,11 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
 }
 
 draco::Status EncodeWithSelectedMethod(const EncoderToolOptions &options,
-                                       draco::PointCloud *geometry, draco::EncoderBuffer *out,
-                                       std::string *details) {
-  if (options.method == kHeightField) return EncodeHeightFieldMethod(options, geometry, out, details);
+                                       std::unique_ptr<draco::PointCloud> input,
+                                       draco::EncoderBuffer *out, std::string *details) {
+  if (options.method == kHeightField)
+    return EncodeHeightFieldMethod(options, std::move(input), out, details);
+  draco::PointCloud *geometry = input.get();
   hfdraco::StockEncodeReport report;
   DRACO_RETURN_IF_ERROR(hfdraco::StockEncode(options.stock, geometry, out, &report));
   *details += "  Compression level = " + std::to_string(options.stock.compression_level) + "\n";
@@ -499,7 +509,7 @@ int main(int argc, char **argv) {
   std::string details;
   const auto start = std::chrono::steady_clock::now();
   const draco::Status encoded =
-      EncodeWithSelectedMethod(options, geometry.get(), &buffer, &details);
+      EncodeWithSelectedMethod(options, std::move(geometry), &buffer, &details);
   const auto stop = std::chrono::steady_clock::now();
   if (!encoded.ok()) return Fail(encoded.error_msg_string());
   const double encode_ms = std::chrono::duration<double, std::milli>(stop - start).count();

@@ -218,6 +218,13 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
                                 const HeightFieldEncoderOptions &options,
                                 draco::EncoderBuffer *out,
                                 HeightFieldEncodeReport *report = nullptr);
+// The same for a cloud handed over: its position values are freed as soon as the encoder has
+// read them into its own copy (12 bytes per point of float positions: dragon 5 MB less at the
+// encoder's peak). Null is an error.
+draco::Status EncodeHeightField(std::unique_ptr<draco::PointCloud> input,
+                                const HeightFieldEncoderOptions &options,
+                                draco::EncoderBuffer *out,
+                                HeightFieldEncodeReport *report = nullptr);
 
 // The uncoded resampled point set (what the height fields sample before any coding), one
 // colour per patch (the paper's patch-layout figures), and a per-patch table: points of the

@@ -1408,12 +1408,28 @@ draco::StatusOr<std::shared_ptr<const ReferenceSurface>> MakeReferenceSurface(
   return std::shared_ptr<const ReferenceSurface>(std::move(surface));
 }
 
-draco::Status EncodeHeightField(const draco::PointCloud &input,
-                                const HeightFieldEncoderOptions &options,
-                                draco::EncoderBuffer *out, HeightFieldEncodeReport *report) {
+namespace {
+
+// The values of a cloud's position attribute, once the encoder has its own copy of them: an
+// attribute of the same type and unique id without values stands in (the encoder reads no
+// more of it).
+void FreePositionValues(draco::PointCloud *cloud) {
+  draco::PointAttribute *position = cloud->attribute(
+      cloud->GetNamedAttributeId(draco::GeometryAttribute::POSITION));
+  if (position == nullptr) return;
+  draco::PointAttribute empty(static_cast<const draco::GeometryAttribute &>(*position));
+  empty.Reset(0);  // its own buffer, not the one it was copied from
+  *position = std::move(empty);
+}
+
+// EncodeHeightField of `input`; `owned` is `input` where the caller handed it over.
+draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCloud *owned,
+                                  const HeightFieldEncoderOptions &options,
+                                  draco::EncoderBuffer *out, HeightFieldEncodeReport *report) {
   HeightFieldEncodeReport local_report;
   HeightFieldEncodeReport &rep = report ? *report : local_report;
   DRACO_ASSIGN_OR_RETURN(EncoderInput in, PrepareInput(input, options));
+  if (owned != nullptr) FreePositionValues(owned);
   // A given scale, or a quality target: one encode. Else the grid density is searched below.
   const bool rate_target = options.target_psnr <= 0 && !options.all_bitplanes;
   // The grid density is chosen for the geometry's share of the rate: with colours on the grid,
@@ -1634,6 +1650,21 @@ draco::Status EncodeHeightField(const draco::PointCloud &input,
   if (!rep.target_met) rep.smallest_reachable_bytes = best->bytes.size();
   progress.Finish();
   return draco::OkStatus();
+}
+
+}  // namespace
+
+draco::Status EncodeHeightField(const draco::PointCloud &input,
+                                const HeightFieldEncoderOptions &options,
+                                draco::EncoderBuffer *out, HeightFieldEncodeReport *report) {
+  return EncodeHeightFieldOf(input, nullptr, options, out, report);
+}
+
+draco::Status EncodeHeightField(std::unique_ptr<draco::PointCloud> input,
+                                const HeightFieldEncoderOptions &options,
+                                draco::EncoderBuffer *out, HeightFieldEncodeReport *report) {
+  if (input == nullptr) return InvalidParameter("no point cloud to encode");
+  return EncodeHeightFieldOf(*input, input.get(), options, out, report);
 }
 
 }  // namespace hfdraco
