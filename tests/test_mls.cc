@@ -1,5 +1,6 @@
 // The MLS projection operator: second-order accuracy on curved surfaces, normals, idempotence,
 // determinism under threads, and robustness on degenerate input.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -255,6 +256,44 @@ TEST(MlsRobustness, SpacingOnDemandIsTheSame) {
   EXPECT_FALSE(lazy.Project(Vec3(1, 2, 3.1)).ok);
   EXPECT_EQ(lazy.median_spacing(), 0.0);
   EXPECT_EQ(all.median_spacing(), 0.0);
+}
+
+// The spacings of a set of several of the constructor's blocks (2^16 points), in an order where
+// many neighbours lie in later blocks, with duplicates: the definition (mean distance to the 8
+// nearest others, then averaged over the same neighbourhood, positive values only), computed
+// here point by point.
+TEST(MlsRobustness, SpacingsOverManyBlocksFollowTheDefinition) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  hf::PointList points;
+  const int side = 420;  // 176,400 grid points on a wavy sheet, then shuffled
+  for (int i = 0; i < side; ++i)
+    for (int j = 0; j < side; ++j)
+      points.emplace_back(i * 0.01, j * 0.01, 0.02 * std::sin(0.05 * i) * std::cos(0.07 * j));
+  std::shuffle(points.begin() + side * side / 2, points.end(), rng);  // the second half only
+  for (int d = 0; d < 200; ++d) points.push_back(points[static_cast<size_t>(u(rng) * 1000)]);
+  const hf::MlsSurface surface(points);
+  const hf::KdTree3 tree(points);
+  const size_t k = hf::MlsOptions().spacing_neighbours + 1;
+  std::vector<double> raw(points.size());
+  std::vector<hf::Neighbour> nb;
+  for (size_t i = 0; i < points.size(); ++i) {
+    tree.Knn(points[i], k, &nb);
+    double sum = 0.0;
+    for (size_t j = 1; j < nb.size(); ++j) sum += std::sqrt(nb[j].sq_dist);
+    raw[i] = sum / static_cast<double>(nb.size() - 1);
+  }
+  size_t differing = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    tree.Knn(points[i], k, &nb);
+    double sum = 0.0;
+    int used = 0;
+    for (const hf::Neighbour &n : nb)
+      if (raw[n.index] > 0.0) sum += raw[n.index], ++used;
+    const double expected = used > 0 ? sum / used : surface.median_spacing();
+    differing += surface.spacing(i) != expected;
+  }
+  EXPECT_EQ(differing, 0u);
 }
 
 TEST(MlsRobustness, DegenerateInputFailsCleanly) {

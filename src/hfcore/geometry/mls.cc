@@ -151,33 +151,85 @@ void MlsSurface::ComputeAllSpacings() const {
   // itself (or a duplicate of it); both are at distance 0 and skipped. Every point has
   // min(k, n) neighbours.
   const size_t found = std::min(k, n);
-  std::vector<double> raw(n, 0.0);
+  // In blocks of consecutive points, each with its neighbourhoods only: the block's raw
+  // spacings, then those of its neighbours in later blocks not made yet (kept with their
+  // neighbourhoods until their block comes: about a tenth of the points, across patch seams
+  // and scan lines), then the block's smoothing. Keeping every neighbourhood cost 36 bytes
+  // per point (dragon's decoded points: 7.8 MB at the encoder's peak, in the trials'
+  // measures), finding them all again 9 % more encoder time.
+  constexpr double kNotMade = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> raw(n, kNotMade);
   {
-    std::vector<uint32_t> neighbourhoods(n * found, 0);
-    ParallelForRange(n, options_.threads, 1024, [&](size_t begin, size_t end) {
-      std::vector<Neighbour> nb;
-      for (size_t i = begin; i < end; ++i) {
-        tree_->Knn(points_[i], k, &nb);
-        raw[i] = MeanDistanceToOthers(nb);
-        for (size_t j = 0; j < found; ++j) neighbourhoods[i * found + j] = nb[j].index;
-      }
-    });
-    // One smoothing pass over the same neighbourhoods (positive values only, so that a
-    // cluster of duplicates does not drag its surroundings to zero). Finding them again
-    // instead of keeping them would save 36 bytes per point here but cost dragon at 2 bpp 9 %
-    // more encoder time.
-    ParallelFor(n, options_.threads, [&](size_t i) {
-      double sum = 0.0;
-      int used = 0;
-      for (size_t j = 0; j < found; ++j) {
-        const double s = raw[neighbourhoods[i * found + j]];
-        if (s > 0.0) {
-          sum += s;
-          ++used;
+    constexpr size_t kBlock = size_t{1} << 16;
+    std::vector<uint32_t> neighbourhoods;
+    // Points of later blocks whose raw spacing is made: ascending, with their neighbourhoods.
+    std::vector<uint32_t> early, early_neighbourhoods;
+    std::vector<uint32_t> ahead, ahead_neighbourhoods;  // this block's additions to them
+    for (size_t first = 0; first < n; first += kBlock) {
+      const size_t last = std::min(n, first + kBlock);
+      neighbourhoods.assign((last - first) * found, 0);
+      ParallelForRange(last - first, options_.threads, 1024, [&](size_t begin, size_t end) {
+        std::vector<Neighbour> nb;
+        for (size_t b = begin; b < end; ++b) {
+          const size_t i = first + b;
+          const auto made = std::lower_bound(early.begin(), early.end(), static_cast<uint32_t>(i));
+          if (made != early.end() && *made == i) {
+            std::copy_n(early_neighbourhoods.begin() + (made - early.begin()) * found, found,
+                        neighbourhoods.begin() + b * found);
+            continue;
+          }
+          tree_->Knn(points_[i], k, &nb);
+          raw[i] = MeanDistanceToOthers(nb);
+          for (size_t j = 0; j < found; ++j) neighbourhoods[b * found + j] = nb[j].index;
         }
+      });
+      ahead.clear();
+      for (uint32_t j : neighbourhoods)
+        if (j >= last && std::isnan(raw[j])) ahead.push_back(j);
+      std::sort(ahead.begin(), ahead.end());
+      ahead.erase(std::unique(ahead.begin(), ahead.end()), ahead.end());
+      ahead_neighbourhoods.assign(ahead.size() * found, 0);
+      ParallelForRange(ahead.size(), options_.threads, 256, [&](size_t begin, size_t end) {
+        std::vector<Neighbour> nb;
+        for (size_t a = begin; a < end; ++a) {
+          tree_->Knn(points_[ahead[a]], k, &nb);
+          raw[ahead[a]] = MeanDistanceToOthers(nb);
+          for (size_t j = 0; j < found; ++j) ahead_neighbourhoods[a * found + j] = nb[j].index;
+        }
+      });
+      // One smoothing pass over the same neighbourhoods (positive values only, so that a
+      // cluster of duplicates does not drag its surroundings to zero).
+      ParallelFor(last - first, options_.threads, [&](size_t b) {
+        double sum = 0.0;
+        int used = 0;
+        for (size_t j = 0; j < found; ++j) {
+          const double s = raw[neighbourhoods[b * found + j]];
+          if (s > 0.0) {
+            sum += s;
+            ++used;
+          }
+        }
+        spacing_[first + b] = used > 0 ? sum / used : 0.0;
+      });
+      // The early points still to come, merged with this block's (the two sets are apart).
+      std::vector<uint32_t> merged, merged_neighbourhoods;
+      merged.reserve(early.size() + ahead.size());
+      merged_neighbourhoods.reserve((early.size() + ahead.size()) * found);
+      size_t e = std::lower_bound(early.begin(), early.end(), static_cast<uint32_t>(last)) -
+                 early.begin();
+      size_t a = 0;
+      while (e < early.size() || a < ahead.size()) {
+        const bool from_early = a == ahead.size() || (e < early.size() && early[e] < ahead[a]);
+        const std::vector<uint32_t> &ids = from_early ? early : ahead;
+        const std::vector<uint32_t> &lists = from_early ? early_neighbourhoods : ahead_neighbourhoods;
+        const size_t at = from_early ? e++ : a++;
+        merged.push_back(ids[at]);
+        merged_neighbourhoods.insert(merged_neighbourhoods.end(), lists.begin() + at * found,
+                                     lists.begin() + (at + 1) * found);
       }
-      spacing_[i] = used > 0 ? sum / used : 0.0;
-    });
+      early.swap(merged);
+      early_neighbourhoods.swap(merged_neighbourhoods);
+    }
   }
   // The median of the positive spacings, sorted in raw's place: the trials build surfaces at
   // the encoder's peak, so no buffer more than needed.
