@@ -122,31 +122,39 @@ StatusOr<TriangleMeshDistance> TriangleMeshDistance::Build(const PointList &vert
   }
   if (items.empty()) return mesh;
 
-  // Open borders: edges of exactly one usable face, and their vertices. Edge keys sorted with
-  // (face, edge) tags; a key that occurs once is a border edge of that face.
+  // Open borders: edges of exactly one usable face, and their vertices. The edge keys of all
+  // faces sorted, a key that occurs once is a border edge; then each face's edges are looked
+  // up among those. Keys alone are sorted (8 bytes per edge; with a face tag beside each it
+  // was 16: dragon's 2.6 M edges 42 MB, the peak of reading a mesh's faces for the encoder).
   std::vector<uint8_t> face_border(faces.size(), 0);
   std::vector<uint8_t> vertex_border(vertices.size(), 0);
   {
-    std::vector<std::pair<uint64_t, uint32_t>> edges;  // (min << 32 | max, item * 3 + edge)
-    edges.reserve(3 * items.size());
-    for (uint32_t i = 0; i < items.size(); ++i) {
-      const MeshFace &face = faces[items[i].face];
-      for (int e = 0; e < 3; ++e) {  // edges ab, ac, bc
-        const uint32_t u = face[e == 2 ? 1 : 0], v = face[e == 0 ? 1 : 2];
-        edges.push_back({(uint64_t(std::min(u, v)) << 32) | std::max(u, v), 3 * i + e});
-      }
-    }
-    std::sort(edges.begin(), edges.end());
-    for (size_t i = 0; i < edges.size();) {
+    auto edge_key = [&](const MeshFace &face, int e) {  // edges ab, ac, bc
+      const uint32_t u = face[e == 2 ? 1 : 0], v = face[e == 0 ? 1 : 2];
+      return (uint64_t(std::min(u, v)) << 32) | std::max(u, v);
+    };
+    std::vector<uint64_t> keys;
+    keys.reserve(3 * items.size());
+    for (const BuildItem &item : items)
+      for (int e = 0; e < 3; ++e) keys.push_back(edge_key(faces[item.face], e));
+    std::sort(keys.begin(), keys.end());
+    std::vector<uint64_t> border;  // ascending
+    for (size_t i = 0; i < keys.size();) {
       size_t j = i + 1;
-      while (j < edges.size() && edges[j].first == edges[i].first) ++j;
-      if (j == i + 1) {
-        const uint32_t item = edges[i].second / 3, e = edges[i].second % 3;
-        face_border[items[item].face] |= static_cast<uint8_t>(kEdgeAB << e);
-        vertex_border[edges[i].first >> 32] = 1;
-        vertex_border[edges[i].first & 0xffffffffu] = 1;
-      }
+      while (j < keys.size() && keys[j] == keys[i]) ++j;
+      if (j == i + 1) border.push_back(keys[i]);
       i = j;
+    }
+    std::vector<uint64_t>().swap(keys);
+    for (const uint64_t key : border) {
+      vertex_border[key >> 32] = 1;
+      vertex_border[key & 0xffffffffu] = 1;
+    }
+    if (!border.empty()) {
+      for (const BuildItem &item : items)
+        for (int e = 0; e < 3; ++e)
+          if (std::binary_search(border.begin(), border.end(), edge_key(faces[item.face], e)))
+            face_border[item.face] |= static_cast<uint8_t>(kEdgeAB << e);
     }
   }
 
