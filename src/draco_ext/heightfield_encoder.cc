@@ -534,7 +534,9 @@ draco::StatusOr<QualitySearchResult> SearchForQuality(const hf::PreparedHeightFi
 }
 
 // Error of the decoded points near patch borders (within 2 cells of a cell outside the mask)
-// and inside, against the reference mesh: where seams and borders would show.
+// and inside, against the reference mesh: where seams and borders would show. `decoded`: the
+// patches' points first (ReconstructPoints order), then any others (the layer's), which are
+// measured but not counted (a copy without them stood at a grid candidate's peak).
 void MeasureBorderError(const hf::PatchSet &patches, const hf::PointList &decoded,
                         const hf::TriangleMeshDistance &mesh, int threads, double unit,
                         HeightFieldEncodeReport *rep) {
@@ -555,12 +557,12 @@ void MeasureBorderError(const hf::PatchSet &patches, const hf::PointList &decode
       }
     }
   }
-  if (near_border.size() != decoded.size()) return;
+  if (near_border.size() > decoded.size()) return;
   std::vector<double> distance;
   hf::MeasurePointsToMesh(mesh, decoded, threads, &distance);
   double sum[2] = {0, 0};
   size_t count[2] = {0, 0};
-  for (size_t k = 0; k < decoded.size(); ++k) {
+  for (size_t k = 0; k < near_border.size(); ++k) {
     sum[near_border[k]] += distance[k] * distance[k];
     ++count[near_border[k]];
   }
@@ -828,6 +830,10 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
         uncovered_memos.end());
   };
   auto cut = [&]() -> draco::Status {
+    // The last cut's points go first (a quality target keeps the ones its search found): not
+    // beside the output cloud, the allocation's coder state (the peak of a grid-search
+    // candidate, dragon at 2 bpp) or the new points.
+    if (!quality_target) hf::PointList().swap(decoded_points);
     geometry_bytes = prepared->geometry_section;
     geometry_bytes.insert(geometry_bytes.end(), layer.section.begin(), layer.section.end());
     decoded_cloud = std::make_unique<draco::PointCloud>();
@@ -869,9 +875,6 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       target.value = std::floor(std::max(0.0, file_bytes - overhead_bytes));
       position_budget = target.value;
     }
-    // The last cut's points go first: not beside the allocation's coder state (the peak of a
-    // grid-search candidate, dragon at 2 bpp) or the new points.
-    hf::PointList().swap(decoded_points);
     // The trials return to cuts made before (the patches without a layer, in the same
     // budget): their sections are remembered, as the allocation is the cut's costliest part.
     const AllocationMemo *memo = nullptr;
@@ -1349,10 +1352,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       static_cast<double>(rep.file_bytes) < 0.98 * rep.target_bits_per_point * n_in / 8.0)
     rep.rate_saturated = true;  // every bit plane coded: more bits would buy nothing here
   if (in.mesh) {
-    const hf::PointList patch_points(decoded_points.begin(),
-                                     decoded_points.end() - static_cast<std::ptrdiff_t>(
-                                                                layer.decoded.size()));
-    MeasureBorderError(prepared->patches, patch_points, *in.mesh, options.threads,
+    MeasureBorderError(prepared->patches, decoded_points, *in.mesh, options.threads,
                        1e-4 * diagonal, &rep);
   }
   if (decoded_out) *decoded_out = std::move(decoded_points);

@@ -107,16 +107,20 @@ struct PatchDecoder {
 
 // Builds the states of the patches, in parallel (each touches its own only): zero
 // coefficients (in the caller's buffers where given, which are then moved from), and for
-// the patches with passes the tarp state.
+// the patches with passes the tarp state. `encoder`: the patches without passes get nothing
+// (the encoder reads no reconstruction of theirs; its section without any wavelet data,
+// measured at every cut, then allocates none: 6.5 MB at dragon's peak).
 std::vector<PatchDecoder> MakeDecoders(const std::vector<const WaveletLayout *> &layouts,
                                        const std::vector<TarpPlan> &plans, int threads,
-                                       std::vector<std::vector<double>> *buffers) {
+                                       std::vector<std::vector<double>> *buffers,
+                                       bool encoder = false) {
   std::vector<PatchDecoder> decoders(plans.size());
   ParallelForRange(plans.size(), threads, 8, [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
       const WaveletLayout &layout = *layouts[i];
       PatchDecoder &d = decoders[i];
       // CodingState::since stays empty: the refinement list replaces it.
+      if (encoder && plans[i].passes <= 0) continue;
       if (buffers != nullptr) d.state.reconstruction = std::move((*buffers)[i]);
       d.state.reconstruction.assign(Cells(layout), 0.0);
       if (plans[i].passes <= 0) continue;
@@ -323,7 +327,7 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
   // The symbols of EncodeTarp (tarp_encoder.cc), unit by unit, found by the decoder's scan:
   // the same positions and probabilities, without the work no symbol reads (the rate search
   // encodes this stream several times per cut).
-  std::vector<PatchDecoder> scans = MakeDecoders(layouts, plans, 1, nullptr);
+  std::vector<PatchDecoder> scans = MakeDecoders(layouts, plans, 1, nullptr, true);
   PassScratch scratch(layouts, plans);
   ArithmeticEncoder encoder;
   for (const TarpUnit &unit : order) {
