@@ -1,6 +1,5 @@
 #include "bench_scaling.h"
 
-#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -23,6 +22,7 @@
 #include "draco/core/status.h"
 #include "draco_ext/decode.h"
 #include "draco_ext/stock_encode.h"
+#include "hfcore/heap.h"
 #include "hfdraco/hfdraco.h"
 
 namespace hfbench {
@@ -62,14 +62,6 @@ double CpuSeconds() {
   if (getrusage(RUSAGE_SELF, &usage) != 0) return 0;
   auto seconds = [](const timeval &t) { return t.tv_sec + 1e-6 * t.tv_usec; };
   return seconds(usage.ru_utime) + seconds(usage.ru_stime);
-}
-
-// Freed heap pages stay resident in the parent and a forked child would count them: give them
-// back to the system before each measurement.
-void ReleaseFreeHeap() {
-#ifdef __GLIBC__
-  malloc_trim(0);
-#endif
 }
 
 // "-" for a figure not measured (negative).
@@ -422,7 +414,7 @@ int RunScaling(const ScalingOptions &o) {
   std::printf(" points; one run each%s\n",
               o.measure_memory ? ", in a child process per encode and per decode" : "");
   if (o.measure_memory) {
-    ReleaseFreeHeap();
+    hf::ReleaseFreeHeap();
     std::string unused;
     double idle = -1;
     RunInChild([](std::string *) { return true; }, &unused, &idle);
@@ -465,7 +457,7 @@ int RunScaling(const ScalingOptions &o) {
       row.codec = codecs[c].codec;
       row.params = codecs[c].params;
       row.points = n;
-      ReleaseFreeHeap();  // the parent holds the input (and the smaller sizes' rows) only
+      hf::ReleaseFreeHeap();  // the parent holds the input (and the smaller sizes' rows) only
       std::string output;
       ok[c] = run(
           [&](std::string *out) {
@@ -500,7 +492,7 @@ int RunScaling(const ScalingOptions &o) {
       }
       row.bytes = encoded[c].size();
       row.bpp = 8.0 * static_cast<double>(row.bytes) / static_cast<double>(n);
-      ReleaseFreeHeap();
+      hf::ReleaseFreeHeap();
       std::string output;
       const bool decoded = run(
           [&](std::string *out) {

@@ -23,6 +23,7 @@
 #include "draco_ext/point_conversion.h"
 #include "draco_ext/stock_encode.h"
 #include "hfcore/colour_metrics.h"
+#include "hfcore/heap.h"
 #include "hfcore/metrics.h"
 #include "hfdraco/hfdraco.h"
 #include "progress_line.h"
@@ -36,6 +37,10 @@ struct CodecConfig {
   std::function<draco::Status(const draco::PointCloud &, draco::EncoderBuffer *,
                               std::vector<std::pair<std::string, std::string>> *)>
       encode;
+  // The height field's encode of a cloud handed over, as hfdraco_encoder does (the encoder
+  // frees its positions once read): the memory pass's children use it. Empty for the others.
+  std::function<draco::Status(std::unique_ptr<draco::PointCloud>, draco::EncoderBuffer *)>
+      encode_handed_over;
 };
 
 struct Options {
@@ -98,7 +103,8 @@ void Usage() {
       "  -threads N     threads for the metrics (default: all cores)\n"
       "  -no_memory     do not measure peak memory (it re-runs each codec in a child process\n"
       "                 holding the input point cloud; a height-field child reads MODEL's faces\n"
-      "                 and prepares them as hfdraco_encoder does)\n"
+      "                 and prepares them, and hands the cloud over, in one heap arena, as\n"
+      "                 hfdraco_encoder does; the timed pass runs with the default arenas)\n"
       "  -paint_colors  replace the input's colours by generated ones (a gradient on one half,\n"
       "                 a checkerboard on the other: hfdraco_make_surface -colors)\n"
       "  -skip_generic  drop the input's GENERIC attributes (a LAS file's intensity, returns...)\n"
@@ -323,18 +329,28 @@ std::shared_ptr<const hfdraco::ReferenceSurface> PrepareReference(const std::str
 // Peak resident set of one encode + decode, measured in a child process so that each
 // configuration gets its own figure. Includes the input point cloud the parent had loaded
 // (as a tool holds it); a height-field child prepares the input's faces itself (`reference`,
-// from `path`; the parent holds no mesh then).
-double MeasurePeakMib(const CodecConfig &config, const draco::PointCloud &pc,
+// from `path`; the parent holds no mesh then) and hands the cloud over to the encoder (its
+// copy of `pc`: the parent's stays).
+double MeasurePeakMib(const CodecConfig &config, std::unique_ptr<draco::PointCloud> *pc,
                       const std::string &path, int threads, HeightFieldReference *reference) {
   std::fflush(stdout);
   std::fflush(stderr);
   const pid_t pid = fork();
   if (pid < 0) return -1;
   if (pid == 0) {
-    if (config.codec == "heightfield") reference->surface = PrepareReference(path, threads);
+    if (config.codec == "heightfield") {
+      // As hfdraco_encoder does: one heap arena (the parent has started no threads yet, so
+      // there is only the main one), the faces prepared and what that freed released.
+      hf::UseOneHeapArena();
+      reference->surface = PrepareReference(path, threads);
+      hf::ReleaseFreeHeap();
+    }
     draco::EncoderBuffer buffer;
     std::vector<std::pair<std::string, std::string>> extra;
-    if (!config.encode(pc, &buffer, &extra).ok()) _exit(1);
+    const draco::Status encoded = config.encode_handed_over
+                                      ? config.encode_handed_over(std::move(*pc), &buffer)
+                                      : config.encode(**pc, &buffer, &extra);
+    if (!encoded.ok()) _exit(1);
     draco::DecoderBuffer in;
     in.Init(buffer.data(), buffer.size());
     _exit(hfdraco::DecodeGeometry(&in).ok() ? 0 : 1);
@@ -370,13 +386,13 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const HeightFieldReferen
   if (o.kd_tree) {
     for (int qp = o.qp_min; qp <= o.qp_max; ++qp)
       configs.push_back({"kd_tree", "qp=" + std::to_string(qp) + cl,
-                         stock(hfdraco::StockMethod::kKdTree, qp)});
+                         stock(hfdraco::StockMethod::kKdTree, qp), nullptr});
   }
   if (o.sequential) {
     for (int qp : {11, 14}) {
       if (qp < o.qp_min || qp > o.qp_max) continue;
       configs.push_back({"sequential", "qp=" + std::to_string(qp) + cl,
-                         stock(hfdraco::StockMethod::kSequential, qp)});
+                         stock(hfdraco::StockMethod::kSequential, qp), nullptr});
     }
   }
   if (o.heightfield) {
@@ -404,13 +420,23 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const HeightFieldReferen
                                ? " n=derived"
                                : " n=coded")
                         : "");
+      auto with_faces_of = [ho, reference]() {
+        hfdraco::HeightFieldEncoderOptions with_faces = ho;
+        with_faces.reference_mesh = reference->mesh;
+        with_faces.reference_surface = reference->surface;
+        return with_faces;
+      };
+      auto handed_over = [with_faces_of, drop_colours](std::unique_ptr<draco::PointCloud> pc,
+                                                      draco::EncoderBuffer *out) {
+        while (drop_colours && pc->NumNamedAttributes(draco::GeometryAttribute::COLOR) > 0)
+          pc->DeleteAttribute(pc->GetNamedAttributeId(draco::GeometryAttribute::COLOR));
+        return hfdraco::EncodeHeightField(std::move(pc), with_faces_of(), out);
+      };
       configs.push_back(
           {"heightfield", params,
-           [ho, drop_colours, reference](const draco::PointCloud &pc, draco::EncoderBuffer *out,
+           [with_faces_of, drop_colours](const draco::PointCloud &pc, draco::EncoderBuffer *out,
                                          std::vector<std::pair<std::string, std::string>> *extra) {
-             hfdraco::HeightFieldEncoderOptions with_faces = ho;
-             with_faces.reference_mesh = reference->mesh;
-             with_faces.reference_surface = reference->surface;
+             const hfdraco::HeightFieldEncoderOptions with_faces = with_faces_of();
              hfdraco::HeightFieldEncodeReport report;
              draco::PointCloud geometry_only;
              if (drop_colours) {
@@ -436,7 +462,8 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const HeightFieldReferen
                extra->emplace_back("colour_bits", std::to_string(report.colour_bits));
              }
              return status;
-           }});
+           },
+           handed_over});
     }
   }
   return configs;
@@ -524,7 +551,7 @@ int main(int argc, char **argv) {
     for (size_t c = 0; c < configs.size(); ++c) {
       progress.Restart(row_label("memory ", c));
       const double t0 = NowMs();
-      peak_mib[c] = MeasurePeakMib(configs[c], *pc, options.input, options.threads, &reference);
+      peak_mib[c] = MeasurePeakMib(configs[c], &pc, options.input, options.threads, &reference);
       char line[96];
       std::snprintf(line, sizeof(line), ": peak %.1f MiB (%.2f s)", peak_mib[c],
                     (NowMs() - t0) / 1000.0);

@@ -21,6 +21,7 @@
 #include "draco_ext/las_reader.h"
 #include "draco_ext/stock_encode.h"
 #include "heightfield_flags.h"
+#include "hfcore/heap.h"
 #include "hfdraco/hfdraco.h"
 #include "progress_line.h"
 
@@ -290,6 +291,7 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
       (mesh == nullptr || mesh->num_faces() == 0)) {
     hfdraco::GeometryReadOptions read = options.read;
     read.as_point_cloud = false;
+    hf::ReleaseFreeHeap();  // what reading the points freed: not resident beside the faces
     auto reread = hfdraco::ReadGeometryFile(options.input, read);
     if (reread.ok()) {
       const draco::Mesh *faces = hfdraco::AsMesh(reread.value().get());
@@ -298,6 +300,9 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
                                hfdraco::MakeReferenceSurface(*faces, ho.threads));
       }
     }
+    // What reading and preparing the faces freed goes back to the system: not resident beside
+    // the encode (dragon at 2 bpp: ~100 MB of such pages).
+    hf::ReleaseFreeHeap();
   }
   ho.normal_quantization_bits = options.stock.normal_quantization_bits;
   ho.tex_coord_quantization_bits = options.stock.tex_coord_quantization_bits;
@@ -461,6 +466,7 @@ draco::Status EncodeWithSelectedMethod(const EncoderToolOptions &options,
 }  // namespace
 
 int main(int argc, char **argv) {
+  hf::UseOneHeapArena();  // hfcore/heap.h
   EncoderToolOptions options;
   std::string error;
   switch (ParseArguments(argc, argv, &options, &error)) {

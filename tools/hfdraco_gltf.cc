@@ -21,6 +21,7 @@
 #include "draco_ext/gltf_expand.h"
 #include "draco_ext/gltf_point_cloud.h"
 #include "heightfield_flags.h"
+#include "hfcore/heap.h"
 #include "hfdraco/hfdraco.h"
 #include "progress_line.h"
 
@@ -338,6 +339,7 @@ void PrintReport(const hfdraco::GltfPipelineReport &report) {
 }  // namespace
 
 int main(int argc, char **argv) {
+  hf::UseOneHeapArena();  // hfcore/heap.h
   ToolOptions options;
   std::string error;
   switch (ParseArguments(argc, argv, &options, &error)) {

@@ -11,6 +11,7 @@
 #include "draco_ext/geometry_io.h"
 #include "draco_ext/tiles/tiler.h"
 #include "heightfield_flags.h"
+#include "hfcore/heap.h"
 
 namespace {
 
@@ -68,6 +69,7 @@ int Fail(const std::string &message) {
 }  // namespace
 
 int main(int argc, char **argv) {
+  hf::UseOneHeapArena();  // hfcore/heap.h
   hfdraco::TilerOptions options;
   std::string union_path;
   bool quiet = false;

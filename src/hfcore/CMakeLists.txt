@@ -2,6 +2,7 @@
 add_library(hfcore STATIC
   types.cc
   parallel.cc
+  heap.cc
   metrics.cc
   colour_metrics.cc
   colour_space.cc
