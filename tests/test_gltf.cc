@@ -396,13 +396,10 @@ TEST(GltfWrap, PointCloudBecomesOneNodeAsset) {
   const hftest::SampledSurface sphere = hftest::SampleSphere(1.0, 0.1);
   std::unique_ptr<draco::PointCloud> cloud =
       hftest::MakeDracoPointCloud(sphere.points, sphere.normals);
-  draco::GeometryAttribute colour;
-  colour.Init(draco::GeometryAttribute::COLOR, nullptr, 3, draco::DT_UINT8, false, 3, 0);
-  const int id = cloud->AddAttribute(colour, true, cloud->num_points());
-  for (uint32_t i = 0; i < cloud->num_points(); ++i) {
-    const uint8_t rgb[3] = {static_cast<uint8_t>(i), 7, 200};
-    cloud->attribute(id)->SetAttributeValue(draco::AttributeValueIndex(i), rgb);
-  }
+  hftest::AddColours(
+      cloud.get(),
+      [](uint32_t i) { return std::array<uint8_t, 3>{static_cast<uint8_t>(i), 7, 200}; },
+      /*normalized=*/false);
   auto wrapped = hfdraco::WrapPointCloudAsGltf(*cloud);
   ASSERT_TRUE(wrapped.ok()) << wrapped.status().error_msg_string();
   const GltfDocument &d = wrapped.value();

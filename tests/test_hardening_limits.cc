@@ -377,13 +377,7 @@ TEST(ResourceCaps, OtherAttributesAreCappedPerPoint) {
   // components (2040 bytes per point) must be refused before Draco allocates them.
   const hftest::SampledSurface sphere = hftest::SampleSphere(1.0, 0.05);
   std::unique_ptr<draco::PointCloud> pc = hftest::MakeDracoPointCloud(sphere.points, {});
-  draco::GeometryAttribute colour;
-  colour.Init(draco::GeometryAttribute::COLOR, nullptr, 3, draco::DT_UINT8, true, 3, 0);
-  const int id = pc->AddAttribute(colour, true, pc->num_points());
-  for (uint32_t i = 0; i < pc->num_points(); ++i) {
-    const uint8_t rgb[3] = {10, 20, 30};
-    pc->attribute(id)->SetAttributeValue(draco::AttributeValueIndex(i), rgb);
-  }
+  hftest::AddColours(pc.get(), [](uint32_t) { return std::array<uint8_t, 3>{10, 20, 30}; });
   hfdraco::HeightFieldEncoderOptions o;
   o.bits_per_point = 8;
   o.colour_codec = hfdraco::HeightFieldEncoderOptions::ColourCodec::kDraco;  // Draco's descriptors

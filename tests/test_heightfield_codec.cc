@@ -486,14 +486,10 @@ TEST_F(HeightFieldCodec, CorruptedFilesNeverCrash) {
 TEST(HeightFieldAttributes, NormalsAndColoursReachTheDecodedPoints) {
   const hftest::SampledSurface sphere = hftest::SampleSphere(1.0, 0.03);
   std::unique_ptr<draco::PointCloud> pc = hftest::MakeDracoPointCloud(sphere.points, sphere.normals);
-  draco::GeometryAttribute colour;
-  colour.Init(draco::GeometryAttribute::COLOR, nullptr, 3, draco::DT_UINT8, true, 3, 0);
-  const int colour_id = pc->AddAttribute(colour, true, pc->num_points());
-  for (uint32_t i = 0; i < pc->num_points(); ++i) {
-    const uint8_t rgb[3] = {static_cast<uint8_t>(sphere.points[i].x() > 0 ? 255 : 0),
-                            static_cast<uint8_t>(sphere.points[i].y() > 0 ? 200 : 10), 7};
-    pc->attribute(colour_id)->SetAttributeValue(draco::AttributeValueIndex(i), rgb);
-  }
+  hftest::AddColours(pc.get(), [&](uint32_t i) {
+    return std::array<uint8_t, 3>{static_cast<uint8_t>(sphere.points[i].x() > 0 ? 255 : 0),
+                                  static_cast<uint8_t>(sphere.points[i].y() > 0 ? 200 : 10), 7};
+  });
   hfdraco::HeightFieldEncoderOptions o;
   o.bits_per_point = 12.0;  // normals and colours cost bits of their own
   // Colours as the nearest input point's, by Draco's coder (the grid's are test_colour_coding).
@@ -532,14 +528,10 @@ TEST(HeightFieldAttributes, HandedOverCloudGivesTheSameFile) {
   auto make = [&]() {
     std::unique_ptr<draco::PointCloud> pc =
         hftest::MakeDracoPointCloud(sphere.points, sphere.normals);
-    draco::GeometryAttribute colour;
-    colour.Init(draco::GeometryAttribute::COLOR, nullptr, 3, draco::DT_UINT8, true, 3, 0);
-    const int colour_id = pc->AddAttribute(colour, true, pc->num_points());
-    for (uint32_t i = 0; i < pc->num_points(); ++i) {
-      const uint8_t rgb[3] = {static_cast<uint8_t>(100 + 100 * sphere.points[i].x()),
-                              static_cast<uint8_t>(sphere.points[i].y() > 0 ? 200 : 10), 7};
-      pc->attribute(colour_id)->SetAttributeValue(draco::AttributeValueIndex(i), rgb);
-    }
+    hftest::AddColours(pc.get(), [&](uint32_t i) {
+      return std::array<uint8_t, 3>{static_cast<uint8_t>(100 + 100 * sphere.points[i].x()),
+                                    static_cast<uint8_t>(sphere.points[i].y() > 0 ? 200 : 10), 7};
+    });
     return pc;
   };
   for (const auto codec : {hfdraco::HeightFieldEncoderOptions::ColourCodec::kDraco,
@@ -572,13 +564,9 @@ TEST(HeightFieldPointLayer, PointsOffTheSurfaceGoToTheLayer) {
   constexpr size_t kIsolated = 100;
   for (size_t k = 0; k < kIsolated; ++k) points.emplace_back(u(rng), u(rng), 0.1 + 0.9 * u(rng));
   std::unique_ptr<draco::PointCloud> pc = hftest::MakeDracoPointCloud(points, {});
-  draco::GeometryAttribute colour;
-  colour.Init(draco::GeometryAttribute::COLOR, nullptr, 3, draco::DT_UINT8, true, 3, 0);
-  const int colour_id = pc->AddAttribute(colour, true, pc->num_points());
-  for (uint32_t i = 0; i < pc->num_points(); ++i) {
-    const uint8_t rgb[3] = {static_cast<uint8_t>(i < surface_points ? 0 : 255), 0, 0};
-    pc->attribute(colour_id)->SetAttributeValue(draco::AttributeValueIndex(i), rgb);
-  }
+  hftest::AddColours(pc.get(), [&](uint32_t i) {
+    return std::array<uint8_t, 3>{static_cast<uint8_t>(i < surface_points ? 0 : 255), 0, 0};
+  });
   for (double bpp : {1.0, 8.0}) {
     hfdraco::HeightFieldEncoderOptions o;
     o.bits_per_point = bpp;

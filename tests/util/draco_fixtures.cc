@@ -46,6 +46,16 @@ std::unique_ptr<draco::PointCloud> MakeDracoPointCloud(const hf::PointList &poin
   return pc;
 }
 
+int AddColours(draco::PointCloud *pc, const std::function<std::array<uint8_t, 3>(uint32_t)> &rgb,
+               bool normalized) {
+  draco::GeometryAttribute colour;
+  colour.Init(draco::GeometryAttribute::COLOR, nullptr, 3, draco::DT_UINT8, normalized, 3, 0);
+  const int id = pc->AddAttribute(colour, true, pc->num_points());
+  for (uint32_t i = 0; i < pc->num_points(); ++i)
+    pc->attribute(id)->SetAttributeValue(draco::AttributeValueIndex(i), rgb(i).data());
+  return id;
+}
+
 std::unique_ptr<draco::Mesh> MakeTorusMesh(int major_segments, int minor_segments,
                                            bool with_normals, bool with_tex_coords) {
   constexpr double kMajor = 1.0;

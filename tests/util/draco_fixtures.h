@@ -3,6 +3,9 @@
 #ifndef TESTS_UTIL_DRACO_FIXTURES_H_
 #define TESTS_UTIL_DRACO_FIXTURES_H_
 
+#include <array>
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -15,6 +18,11 @@ namespace hftest {
 // A point cloud with float32 positions and, if `normals` is not empty, float32 normals.
 std::unique_ptr<draco::PointCloud> MakeDracoPointCloud(const hf::PointList &points,
                                                        const hf::PointList &normals);
+
+// Adds a uint8 RGB COLOR attribute, `rgb(i)` for point i (normalized as glTF and PLY colours
+// are, unless `normalized` is false); returns its attribute id.
+int AddColours(draco::PointCloud *pc, const std::function<std::array<uint8_t, 3>(uint32_t)> &rgb,
+               bool normalized = true);
 
 // A closed torus (major radius 1, minor 0.35) on a `major_segments` x `minor_segments` grid:
 // shared vertices, two triangles per cell, optional unit normals and (u, v) texture coordinates.
