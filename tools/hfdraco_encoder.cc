@@ -291,7 +291,6 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
       (mesh == nullptr || mesh->num_faces() == 0)) {
     hfdraco::GeometryReadOptions read = options.read;
     read.as_point_cloud = false;
-    hf::ReleaseFreeHeap();  // what reading the points freed: not resident beside the faces
     auto reread = hfdraco::ReadGeometryFile(options.input, read);
     if (reread.ok()) {
       const draco::Mesh *faces = hfdraco::AsMesh(reread.value().get());
