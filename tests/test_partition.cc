@@ -242,6 +242,45 @@ TEST(Partition, SmallClustersAreMergedWithinTheWiderCone) {
   EXPECT_EQ(merged.stats.small_merges > 0, small_plain > small_merged);
 }
 
+TEST(Partition, OneStartServesEveryMinimumSize) {
+  // The encoder's grid candidates finish one start with their own minimum sizes, in any
+  // order: each gets the partition a fresh PartitionPointSet gives.
+  const Input in = MakeInput(hftest::SampleTorus(1.0, 0.3, 0.03), true);
+  hf::PartitionOptions o;
+  o.split_angle_degrees = 20.0;  // many clusters, some small
+  o.merge_angle_degrees = 25.0;
+  o.min_patch_points = 0;
+  o.threads = 2;
+  auto start = hf::StartPartition(in.points, in.normals, in.graph, o);
+  ASSERT_TRUE(start.ok()) << start.status().message();
+  size_t small_merges = 0;
+  for (const size_t min_points : {200u, 0u, 50u, 200u}) {
+    o.min_patch_points = min_points;
+    o.threads = min_points == 50 ? 1 : 2;
+    auto finished = hf::FinishPartition(*start.value(), o);
+    ASSERT_TRUE(finished.ok()) << finished.status().message();
+    const hf::Partition fresh = PartitionOrFail(in, o);
+    const hf::Partition &p = finished.value();
+    EXPECT_EQ(p.cluster_of_point, fresh.cluster_of_point) << min_points;
+    EXPECT_EQ(p.leaf_of_point, fresh.leaf_of_point);
+    EXPECT_EQ(p.stats.small_merges, fresh.stats.small_merges);
+    EXPECT_EQ(p.stats.merges_undone, fresh.stats.merges_undone);
+    ASSERT_EQ(p.clusters.size(), fresh.clusters.size());
+    for (size_t c = 0; c < p.clusters.size(); ++c) {
+      EXPECT_EQ(p.clusters[c].points, fresh.clusters[c].points);
+      EXPECT_EQ(p.clusters[c].cone.axis, fresh.clusters[c].cone.axis);
+    }
+    small_merges += p.stats.small_merges;
+  }
+  EXPECT_GT(small_merges, 0u);  // the minimum sizes made a difference
+  // Any other option needs a start of its own.
+  o.merge_angle_degrees += 5.0;
+  EXPECT_FALSE(hf::SameStart(hf::StartOptions(*start.value()), o));
+  const auto refused = hf::FinishPartition(*start.value(), o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("other options"), std::string::npos);
+}
+
 TEST(Partition, SpiralRampIsCutIntoSingleSheets) {
   // Two turns of a helicoid ramp z = c * theta, 1 <= r <= 2: connected, normals within 6 degrees
   // of z (the cone condition holds everywhere), yet it lies over itself after one turn.

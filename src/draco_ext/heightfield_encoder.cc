@@ -1609,6 +1609,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
   // neighbour graph and the normals go (the MLS surface stays, for the meter). They stood
   // at the trials' peak: 48 (graph cut by KeepForGrids) to 72 bytes per input point.
   in.codec.geometry.analysis = nullptr;
+  analysis->partition_start.reset();
   analysis->graph = hf::KnnGraph();
   hf::PointList().swap(analysis->oriented);
   std::vector<std::unique_ptr<Candidate>> finished;

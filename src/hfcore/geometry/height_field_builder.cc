@@ -209,8 +209,16 @@ StatusOr<HeightFieldResult> BuildHeightFields(const PointList &points, const Poi
       std::llround(static_cast<double>(options.partition.min_patch_points) / cells_per_point));
   const size_t gap_min_cluster_points = static_cast<size_t>(
       std::llround(static_cast<double>(options.gap_min_cluster_points) / cells_per_point));
-  HF_ASSIGN_OR_RETURN(Partition partition,
-                      PartitionPointSet(points, oriented, graph, partition_options));
+  Partition partition;
+  {
+    std::lock_guard<std::mutex> lock(analysis->partition_mutex);
+    PartitionStartPtr &start = analysis->partition_start;
+    if (start == nullptr || !SameStart(StartOptions(*start), partition_options)) {
+      start.reset();
+      HF_ASSIGN_OR_RETURN(start, StartPartition(points, oriented, graph, partition_options));
+    }
+    HF_ASSIGN_OR_RETURN(partition, FinishPartition(*start, partition_options));
+  }
   report.partition = partition.stats;
   clock.Done("partition");
 

@@ -11,6 +11,7 @@
 
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -125,6 +126,12 @@ struct SurfaceAnalysis {
   OrientationStats orientation;
   std::vector<StageTiming> stages;  // mls, neighbours, normals, orientation
   int neighbour_limit = -1;  // >= 0: the graph's lists are cut to this many (KeepForGrids)
+  // The partition's start (partition.h) of these points and normals: made by the first
+  // BuildHeightFields that partitions them, and used by the next ones whose partition options
+  // differ in the minimum patch size alone (which the grid's density sets; dragon at 2 bpp:
+  // 0.55 of each candidate's 0.75 s of partition). Refers to `oriented`: reset it first.
+  mutable std::mutex partition_mutex;
+  mutable PartitionStartPtr partition_start;
 };
 
 // For a caller that builds grids from one analysis with these options (any sampling scale):

@@ -343,7 +343,7 @@ class Merger {
          const std::vector<double> &spacing, double tolerance, int threads)
       : clusters_(std::move(clusters)),
         points_(points),
-        spacing_(spacing),
+        spacing_(&spacing),
         tolerance_(tolerance),
         threads_(threads) {
     alive_ = clusters_.size();
@@ -351,6 +351,16 @@ class Merger {
     std::iota(node_of_cluster_.begin(), node_of_cluster_.end(), 0u);
   }
 
+  void set_threads(int threads) { threads_ = threads; }
+  void set_spacing(const std::vector<double> *spacing) { spacing_ = spacing; }
+  // A merger kept for later (PartitionStart) holds no members: they follow from the merge
+  // tree and the pieces, and are set again before it runs.
+  void DropMembers() {
+    for (MergeCluster &c : clusters_) std::vector<uint32_t>().swap(c.members);
+  }
+  void SetMembers(uint32_t c, std::vector<uint32_t> members) {
+    clusters_[c].members = std::move(members);
+  }
   size_t alive() const { return alive_; }
   size_t merges() const { return merges_; }
   size_t refused() const { return refused_; }
@@ -399,7 +409,7 @@ class Merger {
       if (!eval.valid) continue;
       // The expensive test last, only for the pair about to be collapsed. A refused pair stays
       // refused until one side changes.
-      if (!UnionIsHeightField(points_, spacing_, a, b, eval.cone, tolerance_)) {
+      if (!UnionIsHeightField(points_, *spacing_, a, b, eval.cone, tolerance_)) {
         ++refused_;
         continue;
       }
@@ -449,7 +459,7 @@ class Merger {
 
   std::vector<MergeCluster> clusters_;
   const PointList &points_;
-  const std::vector<double> &spacing_;
+  const std::vector<double> *spacing_;
   const double tolerance_;
   size_t refused_ = 0;
   std::vector<uint32_t> node_of_cluster_;
@@ -483,8 +493,46 @@ double ConeCost(size_t count, const Vec3 &normal_sum, const Vec3 &axis) {
   return 2.0 * static_cast<double>(count) - 2.0 * normal_sum.dot(axis);
 }
 
+// What StartPartition makes: the partition up to the merge of small clusters.
+class PartitionStart {
+ public:
+  PartitionStart(const PointList &points, const PointList &normals,
+                 const PartitionOptions &options)
+      : points(points), normals(normals), options(options) {}
+  const PointList &points;
+  const PointList &normals;
+  const KnnGraph *graph = nullptr;
+  PartitionOptions options;
+  Partition result;  // leaves and stats so far; no clusters yet
+  // The pieces' points, piece by piece: piece p's are piece_points[piece_begin[p], [p + 1]).
+  std::vector<uint32_t> piece_points, piece_begin;
+  std::unique_ptr<Merger> merger;  // after the merges within the cone, without members
+  double angle = 0.0;              // the merge cone reached
+  size_t regular_merges = 0;
+  double merge_seconds = 0.0;  // of the merges so far
+};
+
+void PartitionStartDeleter::operator()(const PartitionStart *start) const { delete start; }
+
+const PartitionOptions &StartOptions(const PartitionStart &start) { return start.options; }
+
+bool SameStart(const PartitionOptions &a, const PartitionOptions &b) {
+  static_assert(sizeof(PartitionOptions) == 72, "a new PartitionOptions field: compare it here");
+  return a.split_angle_degrees == b.split_angle_degrees &&
+         a.merge_angle_degrees == b.merge_angle_degrees &&
+         a.boundary_neighbours == b.boundary_neighbours && a.target_patches == b.target_patches &&
+         a.max_patches == b.max_patches && a.max_merge_angle_degrees == b.max_merge_angle_degrees &&
+         a.height_field_tolerance == b.height_field_tolerance;
+}
+
 StatusOr<Partition> PartitionPointSet(const PointList &points, const PointList &normals,
                                       const KnnGraph &graph, const PartitionOptions &options) {
+  HF_ASSIGN_OR_RETURN(PartitionStartPtr start, StartPartition(points, normals, graph, options));
+  return FinishPartition(*start, options);
+}
+
+StatusOr<PartitionStartPtr> StartPartition(const PointList &points, const PointList &normals,
+                                           const KnnGraph &graph, const PartitionOptions &options) {
   HF_RETURN_IF_ERROR(ValidateOptions(options));
   const size_t n = points.size();
   if (normals.size() != n) return InvalidArgument("partition: need one normal per point");
@@ -496,10 +544,11 @@ StatusOr<Partition> PartitionPointSet(const PointList &points, const PointList &
       return InvalidArgument("partition: normals must be finite unit vectors");
     }
   }
-  Partition result;
-  result.cluster_of_point.assign(n, 0);
+  auto start = std::make_unique<PartitionStart>(points, normals, options);
+  start->graph = &graph;
+  Partition &result = start->result;
   result.leaf_of_point.assign(n, 0);
-  if (n == 0) return result;
+  if (n == 0) return PartitionStartPtr(start.release());
   const double c0 = CosineOfDegrees(options.split_angle_degrees);
   const int kb = std::min(options.boundary_neighbours, graph.k);
 
@@ -648,8 +697,9 @@ StatusOr<Partition> PartitionPointSet(const PointList &points, const PointList &
   // height-field test.
   std::vector<double> spacing(n, 0.0);
   for (size_t i = 0; i < n; ++i) spacing[i] = graph.MeanDistance(points, i, 3);
-  Merger merger(std::move(merge_clusters), points, spacing, options.height_field_tolerance,
-                options.threads);
+  start->merger = std::make_unique<Merger>(std::move(merge_clusters), points, spacing,
+                                           options.height_field_tolerance, options.threads);
+  Merger &merger = *start->merger;
   double angle = options.merge_angle_degrees;
   merger.Run(CosineOfDegrees(angle), options.target_patches);
   while (options.max_patches > 0 && merger.alive() > options.max_patches) {
@@ -663,7 +713,63 @@ StatusOr<Partition> PartitionPointSet(const PointList &points, const PointList &
     angle = std::min(angle + 5.0, options.max_merge_angle_degrees);
     merger.Run(CosineOfDegrees(angle), std::max(options.target_patches, options.max_patches));
   }
-  const size_t regular_merges = merger.merges();
+  start->angle = angle;
+  start->regular_merges = merger.merges();
+  // Kept compact, in few blocks: it stands beside every grid's resampling.
+  merger.DropMembers();
+  merger.set_spacing(nullptr);
+  start->piece_begin.reserve(pieces.size() + 1);
+  start->piece_points.reserve(n);
+  for (const std::vector<uint32_t> &piece : pieces) {
+    start->piece_begin.push_back(static_cast<uint32_t>(start->piece_points.size()));
+    start->piece_points.insert(start->piece_points.end(), piece.begin(), piece.end());
+  }
+  start->piece_begin.push_back(static_cast<uint32_t>(start->piece_points.size()));
+  start->merge_seconds = Seconds(t_merge);
+  return PartitionStartPtr(start.release());
+}
+
+StatusOr<Partition> FinishPartition(const PartitionStart &start, const PartitionOptions &options) {
+  if (!SameStart(start.options, options))
+    return InvalidArgument("partition: the start was made with other options");
+  Partition result = start.result;
+  if (start.merger == nullptr) return result;  // no points
+  const auto t_merge = std::chrono::steady_clock::now();
+  const PointList &points = start.points;
+  const PointList &normals = start.normals;
+  const size_t n = points.size();
+  result.cluster_of_point.assign(n, 0);
+  // The small merges change the merger: a copy of the start's, with its members and spacings.
+  std::vector<double> spacing(n, 0.0);
+  for (size_t i = 0; i < n; ++i) spacing[i] = start.graph->MeanDistance(points, i, 3);
+  Merger merger = *start.merger;
+  merger.set_threads(options.threads);
+  merger.set_spacing(&spacing);
+  const size_t piece_count = merger.cluster_count();
+  // The points of a node of the merge tree, increasing.
+  auto gather = [&](uint32_t node, std::vector<uint32_t> *out) {
+    std::vector<uint32_t> stack = {node};
+    while (!stack.empty()) {
+      const uint32_t x = stack.back();
+      stack.pop_back();
+      if (x < piece_count) {
+        out->insert(out->end(), start.piece_points.begin() + start.piece_begin[x],
+                    start.piece_points.begin() + start.piece_begin[x + 1]);
+      } else {
+        stack.push_back(merger.children(x).second);
+        stack.push_back(merger.children(x).first);
+      }
+    }
+    std::sort(out->begin(), out->end());
+  };
+  for (uint32_t c = 0; c < piece_count; ++c) {
+    if (!merger.is_alive(c)) continue;
+    std::vector<uint32_t> members;
+    gather(merger.node_of_cluster(c), &members);
+    merger.SetMembers(c, std::move(members));
+  }
+  const double angle = start.angle;
+  const size_t regular_merges = start.regular_merges;
   if (options.min_patch_points > 1) {
     merger.Run(CosineOfDegrees(std::max(angle, options.max_merge_angle_degrees)),
                options.target_patches, static_cast<uint32_t>(options.min_patch_points));
@@ -675,21 +781,6 @@ StatusOr<Partition> PartitionPointSet(const PointList &points, const PointList &
 
   // --- Final clusters. Each is checked to be a height field; one that is not is taken apart
   // into the two clusters of its last merge, recursively (initial pieces passed already). ---
-  const size_t piece_count = merger.cluster_count();
-  auto gather = [&](uint32_t node, std::vector<uint32_t> *out) {
-    std::vector<uint32_t> stack = {node};
-    while (!stack.empty()) {
-      const uint32_t x = stack.back();
-      stack.pop_back();
-      if (x < piece_count) {
-        out->insert(out->end(), pieces[x].begin(), pieces[x].end());
-      } else {
-        stack.push_back(merger.children(x).second);
-        stack.push_back(merger.children(x).first);
-      }
-    }
-    std::sort(out->begin(), out->end());
-  };
   std::vector<uint32_t> roots;
   for (uint32_t c = 0; c < piece_count; ++c)
     if (merger.is_alive(c)) roots.push_back(merger.node_of_cluster(c));
@@ -722,7 +813,6 @@ StatusOr<Partition> PartitionPointSet(const PointList &points, const PointList &
       clusters.back().points = std::move(members);
     }
   }
-  pieces.clear();
   ParallelForRange(clusters.size(), options.threads, 1, [&](size_t begin, size_t end) {
     for (size_t c = begin; c < end; ++c) {
       Cluster &cluster = clusters[c];
@@ -737,7 +827,7 @@ StatusOr<Partition> PartitionPointSet(const PointList &points, const PointList &
   for (size_t c = 0; c < clusters.size(); ++c)
     for (uint32_t i : clusters[c].points) result.cluster_of_point[i] = static_cast<uint32_t>(c);
   result.clusters = std::move(clusters);
-  result.stats.merge_seconds = Seconds(t_merge);
+  result.stats.merge_seconds = start.merge_seconds + Seconds(t_merge);
   return result;
 }
 

@@ -17,6 +17,7 @@
 #define HFCORE_GEOMETRY_PARTITION_H_
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "hfcore/geometry/knn_graph.h"
@@ -87,6 +88,25 @@ struct Partition {
 // `normals` must be oriented unit vectors, one per point; `graph` the KnnGraph of `points`.
 StatusOr<Partition> PartitionPointSet(const PointList &points, const PointList &normals,
                                       const KnnGraph &graph, const PartitionOptions &options);
+
+// The same partition in two steps, for a caller that partitions one point set for several
+// minimum patch sizes (the encoder's grid candidates): everything up to the merge of small
+// clusters (split, pieces, merges within the cone) does not depend on min_patch_points and is
+// made once by StartPartition; FinishPartition then merges the small clusters and checks the
+// final ones. FinishPartition(StartPartition(o), o') equals PartitionPointSet(o') for any o'
+// that differs from o in min_patch_points and threads only (SameStart tells). The points and
+// normals must outlive the start.
+class PartitionStart;
+struct PartitionStartDeleter {
+  void operator()(const PartitionStart *start) const;
+};
+using PartitionStartPtr = std::unique_ptr<const PartitionStart, PartitionStartDeleter>;
+StatusOr<PartitionStartPtr> StartPartition(const PointList &points, const PointList &normals,
+                                           const KnnGraph &graph, const PartitionOptions &options);
+StatusOr<Partition> FinishPartition(const PartitionStart &start, const PartitionOptions &options);
+// Whether a start made with `a` serves a partition with `b`, and what a start was made with.
+bool SameStart(const PartitionOptions &a, const PartitionOptions &b);
+const PartitionOptions &StartOptions(const PartitionStart &start);
 
 // J = sum over the cluster of ||n - axis||^2, from the cluster's size and normal sum.
 double ConeCost(size_t count, const Vec3 &normal_sum, const Vec3 &axis);
