@@ -713,6 +713,13 @@ struct EncodePass {
   // reserve is left free (the grid search's candidates).
   bool colours = true;
   std::unique_ptr<hf::PreparedHeightField> *prepared_out = nullptr;  // the one made here
+  // The points `prepared` leaves uncovered, if found before (by the pass that made it), and
+  // where to keep those of the field made here.
+  const hf::UncoveredPoints *uncovered = nullptr;
+  hf::UncoveredPoints *uncovered_out = nullptr;
+  // The report's error near patch borders against the mesh (a grid candidate's report
+  // serves the search only).
+  bool border_error = true;
 };
 
 draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput &in,
@@ -763,6 +770,8 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     hf::UncoveredPoints uncovered;
   };
   std::vector<UncoveredMemo> uncovered_memos;  // of the fields in use (each assigned once)
+  if (pass.prepared != nullptr && pass.uncovered != nullptr)
+    uncovered_memos.push_back({pass.prepared, *pass.uncovered});
   auto uncovered_of = [&](const hf::PreparedHeightField *p) -> const hf::UncoveredPoints & {
     for (const UncoveredMemo &m : uncovered_memos)
       if (m.prepared == p) return m.uncovered;
@@ -1158,6 +1167,9 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       const bool met = section.target_met;
       Outcome all_levels = keep();
       leveled = std::move(levels_or).value();
+      // The same patches (only their levels differ): the same uncovered points.
+      hf::UncoveredPoints same_uncovered = uncovered_of(prepared);
+      uncovered_memos.push_back({&leveled, std::move(same_uncovered)});
       DRACO_RETURN_IF_ERROR(use_patches(&leveled));
       DRACO_RETURN_IF_ERROR(cut());
       const double fewer_error = by_measure ? measure() : height_error();
@@ -1351,11 +1363,12 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   if (!options.all_bitplanes && options.target_psnr <= 0 && rep.target_met &&
       static_cast<double>(rep.file_bytes) < 0.98 * rep.target_bits_per_point * n_in / 8.0)
     rep.rate_saturated = true;  // every bit plane coded: more bits would buy nothing here
-  if (in.mesh) {
+  if (in.mesh && pass.border_error) {
     MeasureBorderError(prepared->patches, decoded_points, *in.mesh, options.threads,
                        1e-4 * diagonal, &rep);
   }
   if (decoded_out) *decoded_out = std::move(decoded_points);
+  if (pass.uncovered_out != nullptr) *pass.uncovered_out = uncovered_of(&full);
   if (pass.prepared_out != nullptr && own_full) *pass.prepared_out = std::move(own_full);
   return draco::OkStatus();
 }
@@ -1474,6 +1487,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     double error = 0;
     hf::PointList decoded;  // of the final encode (a candidate's is released once measured)
     std::unique_ptr<hf::PreparedHeightField> prepared;  // the best one's only, for the trials
+    hf::UncoveredPoints uncovered;  // by `prepared`'s patches
   };
   // Better: meets the target where the other does not, else the smaller file if neither
   // does, else the smaller error.
@@ -1496,6 +1510,8 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     pass.trials = false;
     pass.colours = false;
     pass.prepared_out = &c->prepared;
+    pass.uncovered_out = &c->uncovered;
+    pass.border_error = false;
     DRACO_RETURN_IF_ERROR(
         EncodeWithInput(input, in, options, &c->bytes, &c->report, &decoded, &meter, pass));
     // Held for the trials (if it stays among the best two) beside the next candidates: without
@@ -1622,6 +1638,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     done->scale = f->scale;
     EncodePass final_pass;
     final_pass.prepared = f->prepared.get();
+    final_pass.uncovered = &f->uncovered;
     DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, &done->bytes, &done->report,
                                           &done->decoded, &meter, final_pass));
     f->prepared.reset();
