@@ -116,7 +116,10 @@ struct MlsSurface::Scratch {
 namespace {
 // Extra candidates fetched beyond the fit neighbourhood, so that the next iterate (which moves
 // by a fraction of the spacing) can usually re-rank them instead of querying the tree again.
-constexpr size_t kExtraCandidates = 16;
+// Few: each makes every query and re-ranking dearer, and the next iterate mostly moves so
+// little that four suffice (dragon at 2 bpp, 16 -> 4: 1.89 -> 1.98 M queries for 4.47 M fits,
+// 5 % less encode time; the neighbours are exact either way).
+constexpr size_t kExtraCandidates = 4;
 }  // namespace
 
 MlsSurface::Scratch &MlsSurface::ThreadScratch() {
