@@ -706,6 +706,14 @@ double ChooseColourBytes(const hf::PreparedHeightField &geometry, double geometr
   return best_bytes;
 }
 
+// What a pass learnt of a prepared field that another pass over the same field can use: the
+// input points its patches leave uncovered, and its cuts (position budget -> section).
+struct FieldMemo {
+  bool have_uncovered = false;
+  hf::UncoveredPoints uncovered;
+  std::vector<std::pair<double, hf::PositionSection>> cuts;
+};
+
 struct EncodePass {
   const hf::PreparedHeightField *prepared = nullptr;  // made here if null
   bool trials = true;
@@ -713,10 +721,10 @@ struct EncodePass {
   // reserve is left free (the grid search's candidates).
   bool colours = true;
   std::unique_ptr<hf::PreparedHeightField> *prepared_out = nullptr;  // the one made here
-  // The points `prepared` leaves uncovered, if found before (by the pass that made it), and
-  // where to keep those of the field made here.
-  const hf::UncoveredPoints *uncovered = nullptr;
-  hf::UncoveredPoints *uncovered_out = nullptr;
+  // What the pass that made `prepared` learnt of it, and where to keep what this pass learns
+  // of the field made here.
+  const FieldMemo *memo = nullptr;
+  FieldMemo *memo_out = nullptr;
   // The report's error near patch borders against the mesh (a grid candidate's report
   // serves the search only).
   bool border_error = true;
@@ -770,8 +778,8 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     hf::UncoveredPoints uncovered;
   };
   std::vector<UncoveredMemo> uncovered_memos;  // of the fields in use (each assigned once)
-  if (pass.prepared != nullptr && pass.uncovered != nullptr)
-    uncovered_memos.push_back({pass.prepared, *pass.uncovered});
+  if (pass.prepared != nullptr && pass.memo != nullptr && pass.memo->have_uncovered)
+    uncovered_memos.push_back({pass.prepared, pass.memo->uncovered});
   auto uncovered_of = [&](const hf::PreparedHeightField *p) -> const hf::UncoveredPoints & {
     for (const UncoveredMemo &m : uncovered_memos)
       if (m.prepared == p) return m.uncovered;
@@ -828,6 +836,9 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     hf::PositionSection section;
   };
   std::vector<AllocationMemo> allocations;  // of the fields in use (each assigned once)
+  if (pass.prepared != nullptr && pass.memo != nullptr)
+    for (const auto &[budget, section] : pass.memo->cuts)
+      allocations.push_back({pass.prepared, budget, section});
   // A field slot about to be assigned again: what was remembered of it is forgotten.
   auto forget = [&](const hf::PreparedHeightField *slot) {
     allocations.erase(std::remove_if(allocations.begin(), allocations.end(),
@@ -1368,7 +1379,12 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
                        1e-4 * diagonal, &rep);
   }
   if (decoded_out) *decoded_out = std::move(decoded_points);
-  if (pass.uncovered_out != nullptr) *pass.uncovered_out = uncovered_of(&full);
+  if (pass.memo_out != nullptr) {
+    pass.memo_out->uncovered = uncovered_of(&full);
+    pass.memo_out->have_uncovered = true;
+    for (AllocationMemo &m : allocations)
+      if (m.prepared == &full) pass.memo_out->cuts.emplace_back(m.budget, std::move(m.section));
+  }
   if (pass.prepared_out != nullptr && own_full) *pass.prepared_out = std::move(own_full);
   return draco::OkStatus();
 }
@@ -1487,7 +1503,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     double error = 0;
     hf::PointList decoded;  // of the final encode (a candidate's is released once measured)
     std::unique_ptr<hf::PreparedHeightField> prepared;  // the best one's only, for the trials
-    hf::UncoveredPoints uncovered;  // by `prepared`'s patches
+    FieldMemo memo;  // of `prepared`
   };
   // Better: meets the target where the other does not, else the smaller file if neither
   // does, else the smaller error.
@@ -1510,7 +1526,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     pass.trials = false;
     pass.colours = false;
     pass.prepared_out = &c->prepared;
-    pass.uncovered_out = &c->uncovered;
+    pass.memo_out = &c->memo;
     pass.border_error = false;
     DRACO_RETURN_IF_ERROR(
         EncodeWithInput(input, in, options, &c->bytes, &c->report, &decoded, &meter, pass));
@@ -1638,7 +1654,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     done->scale = f->scale;
     EncodePass final_pass;
     final_pass.prepared = f->prepared.get();
-    final_pass.uncovered = &f->uncovered;
+    final_pass.memo = &f->memo;
     DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, &done->bytes, &done->report,
                                           &done->decoded, &meter, final_pass));
     f->prepared.reset();
