@@ -1,6 +1,7 @@
 #include "hfcore/geometry/partition.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -510,6 +511,20 @@ class PartitionStart {
   double angle = 0.0;              // the merge cone reached
   size_t regular_merges = 0;
   double merge_seconds = 0.0;  // of the merges so far
+  // The final check's verdict on a node of the merge tree made here (its points, hence its
+  // verdict, are the same in every finish): 0 not known yet, 1 passes, 2 fails. Every grid
+  // candidate of dragon at 2 bpp checks the same 4.6 k merges (0.18 s each time).
+  size_t node_count = 0;
+  std::unique_ptr<std::atomic<uint8_t>[]> verdicts;
+  template <typename Check>
+  bool NodePasses(uint32_t node, Check check) const {
+    if (node >= node_count) return check();
+    const uint8_t known = verdicts[node].load(std::memory_order_relaxed);
+    if (known != 0) return known == 1;
+    const bool passes = check();
+    verdicts[node].store(passes ? 1 : 2, std::memory_order_relaxed);
+    return passes;
+  }
 };
 
 void PartitionStartDeleter::operator()(const PartitionStart *start) const { delete start; }
@@ -715,6 +730,9 @@ StatusOr<PartitionStartPtr> StartPartition(const PointList &points, const PointL
   }
   start->angle = angle;
   start->regular_merges = merger.merges();
+  start->node_count = merger.cluster_count() + merger.merges();
+  start->verdicts.reset(new std::atomic<uint8_t>[start->node_count]);
+  for (size_t k = 0; k < start->node_count; ++k) start->verdicts[k].store(0);
   // Kept compact, in few blocks: it stands beside every grid's resampling.
   merger.DropMembers();
   merger.set_spacing(nullptr);
@@ -795,7 +813,10 @@ StatusOr<Partition> FinishPartition(const PartitionStart &start, const Partition
         std::vector<uint32_t> members;
         gather(node, &members);
         if (node < piece_count || options.height_field_tolerance <= 0.0 ||
-            PassesHeightFieldCheck(points, normals, members, options.height_field_tolerance)) {
+            start.NodePasses(node, [&] {
+              return PassesHeightFieldCheck(points, normals, members,
+                                            options.height_field_tolerance);
+            })) {
           accepted[r].push_back(std::move(members));
         } else {
           ++undone[r];
