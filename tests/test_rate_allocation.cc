@@ -10,6 +10,8 @@
 #include "hfcore/coding/rate_allocation.h"
 #include "hfcore/coding/tarp_encoder.h"
 #include "hfcore/coding/wavelet.h"
+#include "hfcore/encoder.h"
+#include "util/surfaces.h"
 
 namespace {
 
@@ -223,3 +225,54 @@ TEST(RateAllocation, AllocatesTarpStreams) {
 }
 
 }  // namespace
+
+namespace {
+
+hf::PositionSection CutToBytes(const hf::PreparedHeightField &p, double bytes, double hint) {
+  hf::RateTarget target;
+  target.kind = hf::RateTarget::Kind::kSectionBytes;
+  target.value = bytes;
+  target.overhead_hint = hint;
+  auto section = hf::AllocatePositions(p, target);
+  EXPECT_TRUE(section.ok()) << section.status().message();
+  return section.ok() ? std::move(section).value() : hf::PositionSection();
+}
+
+}  // namespace
+
+TEST(RateAllocation, OverheadHintLandsTheCutWithinTheTolerance) {
+  // A field cut twice in nearby budgets (the encoder's trials): the first cut's overhead aims
+  // the second, which fits and comes as close to its target as the search without a hint;
+  // a wrong hint costs attempts, not the result.
+  const hftest::SampledSurface torus = hftest::SampleTorus(1.0, 0.35, 0.02);
+  hf::CodecOptions options;
+  options.geometry.partition.split_angle_degrees = 20.0;  // many patches: fine steps of rate
+  options.geometry.partition.merge_angle_degrees = 25.0;
+  auto prepared = hf::PrepareHeightField(torus.points, &torus.normals, options);
+  ASSERT_TRUE(prepared.ok()) << prepared.status().message();
+  const hf::PreparedHeightField &p = prepared.value();
+  const double first_target = 6000.0;
+  const hf::PositionSection first = CutToBytes(p, first_target, -1.0);
+  ASSERT_LE(first.bytes.size(), first_target);
+  EXPECT_GT(first.overhead_bytes, 0.0);
+  for (const double target : {5900.0, 5500.0}) {
+    // A pass is a step of tens of bytes here: the search stops where the steps do, which may
+    // be short of the tolerance. A hint must not stop it further from the target.
+    const double tolerance = 0.002 * target;
+    const hf::PositionSection plain = CutToBytes(p, target, -1.0);
+    EXPECT_GT(plain.stream_encodes, 1) << target;  // else the hint has nothing to save
+    const double unhinted = static_cast<double>(plain.bytes.size());
+    for (const double hint : {first.overhead_bytes, 0.0, 2000.0}) {
+      const hf::PositionSection s = CutToBytes(p, target, hint);
+      EXPECT_LE(s.bytes.size(), target) << hint;
+      EXPECT_GE(static_cast<double>(s.bytes.size()),
+                std::min(target, unhinted) - tolerance) << hint;
+      EXPECT_TRUE(s.target_met);
+      if (hint == first.overhead_bytes) {
+        EXPECT_EQ(s.stream_encodes, 1) << target;
+      }
+      // The section decodes to the pass counts it names.
+      EXPECT_EQ(s.streams.size(), p.patches.patches.size());
+    }
+  }
+}

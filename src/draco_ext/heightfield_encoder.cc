@@ -898,8 +898,11 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     // The trials return to cuts made before (the patches without a layer, in the same
     // budget): their sections are remembered, as the allocation is the cut's costliest part.
     const AllocationMemo *memo = nullptr;
-    for (const AllocationMemo &m : allocations)
-      if (m.prepared == prepared && m.budget == target.value) memo = &m;
+    for (const AllocationMemo &m : allocations) {
+      if (m.prepared != prepared) continue;
+      if (m.budget == target.value) memo = &m;
+      target.overhead_hint = m.section.overhead_bytes;  // the last cut's
+    }
     if (memo != nullptr) {
       section = memo->section;
     } else {

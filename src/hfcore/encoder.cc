@@ -514,11 +514,18 @@ StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
       // measured difference, within the bracket of budgets known to fit and to overshoot so
       // that the steps cannot oscillate, and keep the largest section that fits.
       const double tolerance = std::max(1.0, 0.002 * target.value);
-      double budget = std::max(0.0, 8.0 * (target.value - 2.0) - 8.0 * static_cast<double>(n));
+      // A known overhead aims a tenth of the tolerance below the target: the overhead varies
+      // by a few bytes between budgets (dragon at 2 bpp: 442-447 bytes for 400 patches).
+      double budget =
+          target.overhead_hint >= 0.0
+              ? std::max(0.0, 8.0 * (target.value - target.overhead_hint - 0.1 * tolerance))
+              : std::max(0.0, 8.0 * (target.value - 2.0) - 8.0 * static_cast<double>(n));
       double fits_budget = -1.0, over_budget = INFINITY;
       PositionSection best_fit, smallest;
       bool have_fit = false, have_smallest = false;
+      int attempts = 0;
       for (int attempt = 0; attempt < 10; ++attempt) {
+        ++attempts;
         HF_ASSIGN_OR_RETURN(RateAllocation a, AllocateForRate(curves, budget));
         // Every pass of every patch chosen: a larger budget buys nothing, and each further
         // attempt would encode the same stream again (a 2 M-point surface at 2 bpp: 45 whole
@@ -529,6 +536,7 @@ StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
         HF_ASSIGN_OR_RETURN(PositionSection s, AssemblePositionSection(prepared, chosen_from(a)));
         s.lambda = a.lambda;
         const double size = static_cast<double>(s.bytes.size());
+        s.overhead_bytes = size - budget / 8.0;
         if (size <= target.value) {
           fits_budget = std::max(fits_budget, budget);
           const bool done = target.value - size <= tolerance || saturated;
@@ -552,9 +560,11 @@ StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
       }
       if (have_fit) {
         best_fit.target_met = true;
+        best_fit.stream_encodes = attempts;
         return best_fit;
       }
       smallest.target_met = false;
+      smallest.stream_encodes = attempts;
       return smallest;
     }
   }

@@ -91,6 +91,12 @@ struct RateTarget {
   };
   Kind kind = Kind::kLossless;
   double value = 0;
+  // kSectionBytes: what the section took beyond its allocation's budget at an earlier cut of
+  // the same field (PositionSection::overhead_bytes), if known (>= 0). The budget is then
+  // aimed just below the target at once: the overhead (the headers, and the one interleaved
+  // stream against the patches' separate ones) hardly changes between nearby budgets, so most
+  // cuts take one stream encode instead of two to six.
+  double overhead_hint = -1;
 };
 
 struct PositionSection {
@@ -103,6 +109,10 @@ struct PositionSection {
   // is coded or nothing beyond the cheapest points.
   double lambda = 0;
   bool target_met = true;
+  // kSectionBytes: bytes of the section beyond its allocation's budget (RateTarget), and how
+  // many interleaved streams the search encoded to find it.
+  double overhead_bytes = 0;
+  int stream_encodes = 1;
 };
 
 StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
