@@ -505,7 +505,8 @@ class PartitionStart {
   const KnnGraph *graph = nullptr;
   PartitionOptions options;
   Partition result;  // leaves and stats so far; no clusters yet
-  // The pieces' points, piece by piece: piece p's are piece_points[piece_begin[p], [p + 1]).
+  // The pieces' points, piece by piece: piece p's from piece_points[piece_begin[p]] up to
+  // piece_points[piece_begin[p + 1]].
   std::vector<uint32_t> piece_points, piece_begin;
   std::unique_ptr<Merger> merger;  // after the merges within the cone, without members
   double angle = 0.0;              // the merge cone reached
