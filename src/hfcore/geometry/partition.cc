@@ -533,7 +533,19 @@ void PartitionStartDeleter::operator()(const PartitionStart *start) const { dele
 const PartitionOptions &StartOptions(const PartitionStart &start) { return start.options; }
 
 bool SameStart(const PartitionOptions &a, const PartitionOptions &b) {
-  static_assert(sizeof(PartitionOptions) == 72, "a new PartitionOptions field: compare it here");
+  // The fields of PartitionOptions in order, so that the sizes agree on every target (size_t
+  // is 4 bytes in WebAssembly).
+  struct Fields {
+    double split, merge;
+    int boundary;
+    size_t target, max;
+    double max_merge;
+    size_t min_points;
+    double tolerance;
+    int threads;
+  };
+  static_assert(sizeof(PartitionOptions) == sizeof(Fields),
+                "a new PartitionOptions field: compare it here");
   return a.split_angle_degrees == b.split_angle_degrees &&
          a.merge_angle_degrees == b.merge_angle_degrees &&
          a.boundary_neighbours == b.boundary_neighbours && a.target_patches == b.target_patches &&
