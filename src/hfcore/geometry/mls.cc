@@ -144,6 +144,26 @@ MlsSurface::MlsSurface(const PointList &points, const MlsOptions &options)
   ComputeAllSpacings();
 }
 
+namespace {
+
+// The smoothing of the raw spacings over a neighbourhood: the mean of its positive values (so
+// that a cluster of duplicates does not drag its surroundings to zero), 0 if none is.
+template <typename RawAt>
+double PositiveMean(size_t count, RawAt raw_at) {
+  double sum = 0.0;
+  int used = 0;
+  for (size_t j = 0; j < count; ++j) {
+    const double s = raw_at(j);
+    if (s > 0.0) {
+      sum += s;
+      ++used;
+    }
+  }
+  return used > 0 ? sum / used : 0.0;
+}
+
+}  // namespace
+
 void MlsSurface::ComputeAllSpacings() const {
   const size_t n = points_.size();
   const size_t k = static_cast<size_t>(options_.spacing_neighbours) + 1;  // + the point itself
@@ -168,6 +188,12 @@ void MlsSurface::ComputeAllSpacings() const {
     // Points of later blocks whose raw spacing is made: ascending, with their neighbourhoods.
     std::vector<uint32_t> early, early_neighbourhoods;
     std::vector<uint32_t> ahead, ahead_neighbourhoods;  // this block's additions to them
+    // Point i's raw spacing, and its neighbourhood into `neighbourhood` (`found` entries).
+    auto make_raw = [&](size_t i, uint32_t *neighbourhood, std::vector<Neighbour> *nb) {
+      tree_->Knn(points_[i], k, nb);
+      raw[i] = MeanDistanceToOthers(*nb);
+      for (size_t j = 0; j < found; ++j) neighbourhood[j] = (*nb)[j].index;
+    };
     for (size_t first = 0; first < n; first += kBlock) {
       const size_t last = std::min(n, first + kBlock);
       neighbourhoods.assign((last - first) * found, 0);
@@ -181,9 +207,7 @@ void MlsSurface::ComputeAllSpacings() const {
                         neighbourhoods.begin() + b * found);
             continue;
           }
-          tree_->Knn(points_[i], k, &nb);
-          raw[i] = MeanDistanceToOthers(nb);
-          for (size_t j = 0; j < found; ++j) neighbourhoods[b * found + j] = nb[j].index;
+          make_raw(i, neighbourhoods.data() + b * found, &nb);
         }
       });
       ahead.clear();
@@ -194,25 +218,13 @@ void MlsSurface::ComputeAllSpacings() const {
       ahead_neighbourhoods.assign(ahead.size() * found, 0);
       ParallelForRange(ahead.size(), options_.threads, 256, [&](size_t begin, size_t end) {
         std::vector<Neighbour> nb;
-        for (size_t a = begin; a < end; ++a) {
-          tree_->Knn(points_[ahead[a]], k, &nb);
-          raw[ahead[a]] = MeanDistanceToOthers(nb);
-          for (size_t j = 0; j < found; ++j) ahead_neighbourhoods[a * found + j] = nb[j].index;
-        }
+        for (size_t a = begin; a < end; ++a)
+          make_raw(ahead[a], ahead_neighbourhoods.data() + a * found, &nb);
       });
-      // One smoothing pass over the same neighbourhoods (positive values only, so that a
-      // cluster of duplicates does not drag its surroundings to zero).
+      // One smoothing pass over the same neighbourhoods.
       ParallelFor(last - first, options_.threads, [&](size_t b) {
-        double sum = 0.0;
-        int used = 0;
-        for (size_t j = 0; j < found; ++j) {
-          const double s = raw[neighbourhoods[b * found + j]];
-          if (s > 0.0) {
-            sum += s;
-            ++used;
-          }
-        }
-        spacing_[first + b] = used > 0 ? sum / used : 0.0;
+        spacing_[first + b] =
+            PositiveMean(found, [&](size_t j) { return raw[neighbourhoods[b * found + j]]; });
       });
       // The early points still to come, merged with this block's (the two sets are apart).
       std::vector<uint32_t> merged, merged_neighbourhoods;
@@ -282,16 +294,8 @@ double MlsSurface::Spacing(size_t i) const {
   // members from their own neighbourhoods (a buffer apart from the callers').
   thread_local std::vector<Neighbour> own, member;
   tree_->Knn(points_[i], static_cast<size_t>(options_.spacing_neighbours) + 1, &own);
-  double sum = 0.0;
-  int used = 0;
-  for (const Neighbour &nb : own) {
-    const double s = RawSpacing(nb.index, &member);
-    if (s > 0.0) {
-      sum += s;
-      ++used;
-    }
-  }
-  const double spacing = used > 0 ? sum / used : 0.0;
+  const double spacing =
+      PositiveMean(own.size(), [&](size_t j) { return RawSpacing(own[j].index, &member); });
   if (spacing > 0.0) {
     Remember(&spacing_on_demand_, i, spacing);
     return spacing;
