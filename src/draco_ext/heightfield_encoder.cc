@@ -1610,7 +1610,10 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
   auto keep_best_two = [&]() {
     const Candidate *second = runner_up();
     for (const auto &c : tried)
-      if (c.get() != best && c.get() != second) c->prepared.reset();
+      if (c.get() != best && c.get() != second) {
+        c->prepared.reset();
+        c->memo = FieldMemo();  // of that field: its cut sections (~90 kB each) serve no one
+      }
   };
   int direction = 1;
   if (eligible(start - 1)) {
