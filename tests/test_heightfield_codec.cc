@@ -351,6 +351,67 @@ TEST(HeightFieldCodecMesh, GridDensityIsChosenByTheRate) {
   EXPECT_TRUE(low.target_met);
 }
 
+// -cl sets how much of the grid search and the trials run: 7 (the default) all of it, 1-3
+// the same search without the trials, 0 the first grid density only. Each level meets the
+// target and decodes; the levels that search choose the same density.
+TEST_F(HeightFieldCodec, CompressionLevelSetsTheSearchAndTheTrials) {
+  struct Run {
+    hfdraco::HeightFieldEncodeReport report;
+    std::string bytes;
+    int trial_lines = 0, runner_up_lines = 0;
+  };
+  auto encode = [&](int level) {
+    Run run;
+    hfdraco::HeightFieldEncoderOptions o;
+    o.bits_per_point = 1.5;
+    o.compression_level = level;
+    o.log = [&run](const std::string &line) {
+      if (line.rfind("  point layer:", 0) == 0 || line.rfind("  wavelet levels:", 0) == 0)
+        ++run.trial_lines;
+      if (line.find("with the trials") != std::string::npos) ++run.runner_up_lines;
+    };
+    run.bytes = Encode(*cloud_, o, &run.report);
+    EXPECT_TRUE(run.report.target_met) << "cl " << level;
+    EXPECT_LE(8.0 * run.bytes.size() / cloud_->num_points(), 1.5) << "cl " << level;
+    EXPECT_EQ(Decode(run.bytes).size(), run.report.output_points) << "cl " << level;
+    return run;
+  };
+  const Run full = encode(7), fewer = encode(5), untried = encode(3), single = encode(0);
+  EXPECT_GE(full.report.scales_tried, 2u);
+  EXPECT_GT(full.trial_lines, 0);
+  EXPECT_EQ(fewer.runner_up_lines, 0);
+  EXPECT_GT(fewer.trial_lines, 0);
+  EXPECT_EQ(untried.trial_lines, 0);
+  EXPECT_EQ(untried.report.scales_tried, full.report.scales_tried);
+  EXPECT_EQ(untried.report.sampling_scale, full.report.sampling_scale);
+  EXPECT_EQ(single.trial_lines, 0);
+  EXPECT_EQ(single.report.scales_tried, 1u);
+  // A given grid density runs the level's trials too: level 3 at the density it chose is its
+  // own file.
+  {
+    hfdraco::HeightFieldEncoderOptions o;
+    o.bits_per_point = 1.5;
+    o.compression_level = 3;
+    o.sampling_scale = untried.report.sampling_scale;
+    int trial_lines = 0;
+    o.log = [&trial_lines](const std::string &line) {
+      if (line.rfind("  wavelet levels:", 0) == 0) ++trial_lines;
+    };
+    EXPECT_EQ(Encode(*cloud_, o), untried.bytes);
+    EXPECT_EQ(trial_lines, 0);
+  }
+  // Without a runner-up the trials of level 5 are level 7's.
+  if (full.runner_up_lines == 0) {
+    EXPECT_EQ(fewer.bytes, full.bytes);
+  }
+  hfdraco::HeightFieldEncoderOptions bad;
+  bad.compression_level = 11;
+  draco::EncoderBuffer buffer;
+  const draco::Status status = hfdraco::EncodeHeightField(*cloud_, bad, &buffer, nullptr);
+  EXPECT_FALSE(status.ok());
+  EXPECT_NE(status.error_msg_string().find("compression level"), std::string::npos);
+}
+
 TEST_F(HeightFieldCodec, OutputIsDeterministicForAnyThreadCount) {
   hfdraco::HeightFieldEncoderOptions o;
   o.bits_per_point = 1.5;

@@ -51,6 +51,9 @@ struct Options {
   int threads = 0;
   int qp_min = 8, qp_max = 16;
   int compression_level = 7;
+  // The height field's effort levels (its -cl: how much of the grid search and the trials
+  // run), a row each.
+  std::vector<int> hf_levels = {7};
   bool kd_tree = true, sequential = true, heightfield = true;
   std::vector<double> bpps = {1.0, 1.5, 2.0, 3.0, 4.0};
   bool measure_memory = true;
@@ -96,6 +99,9 @@ void Usage() {
       "  -runs N        timed repetitions per configuration, median reported (default 3)\n"
       "  -qp A:B        kd-tree position quantization sweep (default 8:16)\n"
       "  -cl N          Draco compression level for the stock codecs (default 7)\n"
+      "  -hf_cl LIST    the height field's compression levels, a row each (default 7): from\n"
+      "                 7 the whole grid search and the trials, 4-6 no runner-up trials,\n"
+      "                 1-3 no trials, 0 no search (README, encode time)\n"
       "  -codecs LIST   comma-separated subset of kd_tree,sequential,heightfield (default: all)\n"
       "  -bpp LIST      height-field rates in bits per input point (default 1,1.5,2,3,4)\n"
       "  -csv FILE      also write the rows as CSV\n"
@@ -169,6 +175,21 @@ int ParseArgs(int argc, char **argv, Options *o) {
       if (!need_value() || !ParseInt(argv[++i], &o->compression_level) ||
           o->compression_level < 0 || o->compression_level > 10) {
         std::fprintf(stderr, "Error: -cl needs an integer in 0..10.\n");
+        return 1;
+      }
+    } else if (a == "-hf_cl") {
+      if (!need_value()) return 1;
+      o->hf_levels.clear();
+      for (const std::string &item : SplitList(argv[++i])) {
+        int level = -1;
+        if (!ParseInt(item.c_str(), &level) || level < 0 || level > 10) {
+          std::fprintf(stderr, "Error: bad level '%s' in -hf_cl (0..10).\n", item.c_str());
+          return 1;
+        }
+        o->hf_levels.push_back(level);
+      }
+      if (o->hf_levels.empty()) {
+        std::fprintf(stderr, "Error: -hf_cl needs a level.\n");
         return 1;
       }
     } else if (a == "-qp") {
@@ -396,9 +417,10 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const HeightFieldReferen
     }
   }
   if (o.heightfield) {
-    for (double bpp : o.bpps) for (auto colour_codec : o.colour_codecs) for (auto normals : o.normals_modes) {
+    for (double bpp : o.bpps) for (auto colour_codec : o.colour_codecs) for (auto normals : o.normals_modes) for (int level : o.hf_levels) {
       hfdraco::HeightFieldEncoderOptions ho;
       ho.bits_per_point = bpp;
+      ho.compression_level = level;
       ho.colour_codec = colour_codec == Options::ColourRow::kDraco
                             ? hfdraco::HeightFieldEncoderOptions::ColourCodec::kDraco
                             : hfdraco::HeightFieldEncoderOptions::ColourCodec::kHeightField;
@@ -408,8 +430,10 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const HeightFieldReferen
       ho.progress = [progress](const hfdraco::EncodeProgress &p) {
         if (*progress) (*progress)(p);
       };
-      char params[64];
-      std::snprintf(params, sizeof(params), "bpp=%g%s%s", bpp,
+      const std::string level_param =
+          o.hf_levels.size() > 1 || level != 7 ? " cl=" + std::to_string(level) : "";
+      char params[80];
+      std::snprintf(params, sizeof(params), "bpp=%g%s%s%s", bpp,
                     with_colour && o.colour_codecs.size() > 1
                         ? (colour_codec == Options::ColourRow::kDraco  ? " col=draco"
                            : colour_codec == Options::ColourRow::kNone ? " col=none"
@@ -419,7 +443,8 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const HeightFieldReferen
                         ? (normals == hfdraco::HeightFieldEncoderOptions::NormalsMode::kDerived
                                ? " n=derived"
                                : " n=coded")
-                        : "");
+                        : "",
+                    level_param.c_str());
       auto with_faces_of = [ho, reference]() {
         hfdraco::HeightFieldEncoderOptions with_faces = ho;
         with_faces.reference_mesh = reference->mesh;

@@ -119,7 +119,14 @@ std::vector<FlagSpec> MakeFlags() {
        SetInt(&hfdraco::StockEncodeOptions::normal_quantization_bits)},
       {"-qg", "<value>", "quantization bits for any generic attribute, default=8.", nullptr,
        SetInt(&hfdraco::StockEncodeOptions::generic_quantization_bits)},
-      {"-cl", "<value>", "compression level [0-10], most=10, least=0, default=7.", nullptr,
+      {"-cl", "<value>",
+       "compression level [0-10], most=10, least=0, default=7.\n"
+       "                        With -method heightfield also how much it searches: from 7\n"
+       "                        every grid density step and the trials on the best two;\n"
+       "                        4-6 trials on the best only; 1-3 no trials; 0 no search\n"
+       "                        (one grid density: 2.5x faster on dragon, up to ~50 %\n"
+       "                        more error; README, encode time).",
+       nullptr,
        SetInt(&hfdraco::StockEncodeOptions::compression_level)},
       {"--skip", "<ATTRIBUTE>", "skip a given attribute (NORMAL, TEX_COORD, GENERIC).", nullptr,
        [](const std::string &v, EncoderToolOptions *o) {

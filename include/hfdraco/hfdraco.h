@@ -132,7 +132,10 @@ struct HeightFieldEncoderOptions {
   int normal_quantization_bits = 8;
   int tex_coord_quantization_bits = 10;
   int generic_quantization_bits = 8;
-  int compression_level = 7;  // Draco speed = 10 - level, for those attributes
+  // Draco speed = 10 - level, for those attributes; and how much of the grid-density search
+  // and of the trials run: from 7 all of it, 4-6 no runner-up trials, 1-3 no trials, 0 no
+  // search (hfdraco_encoder -cl; README).
+  int compression_level = 7;
 
   int threads = 0;  // <= 0: all cores; the output does not depend on it
   // Progress lines (stage names and times); may be empty.

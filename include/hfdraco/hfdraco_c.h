@@ -109,7 +109,8 @@ HFDRACO_C_EXPORT hfdraco_status hfdraco_encode_options_set_method(hfdraco_encode
                                                                   const char *method);
 /* Sets an option by the name of its hfdraco_encoder flag without the dash, with the value as
  * that flag takes it (text); ranges and messages are the tool's. Same options, same bytes.
- *   every method:   qp qt qn qg cl (negative qt/qn/qg = skip that attribute, as --skip)
+ *   every method:   qp qt qn qg cl (negative qt/qn/qg = skip that attribute, as --skip;
+ *                   cl also sets how much of the height field's search runs, as the tool's)
  *   heightfield:    bpp bytes psnr all_bitplanes split_angle merge_angle max_patches scale
  *                   quality_metric trim_borders precompensate zero_padding levels
  *                   color_codec color_weight color_bpp threads

@@ -285,7 +285,8 @@ def encode(points, normals=None, colors=None, method="heightfield", bpp=None, by
     color_bpp (> 0, at most 1000 and below bpp: pins the colour share in bits per input point
     instead). Like the other height-field options they are refused with Draco's methods.
     Every method: qp (position bits of Draco's methods, ignored by the height field), qt, qn,
-    qg (attribute bits; negative = drop that attribute), cl (compression level 0..10).
+    qg (attribute bits; negative = drop that attribute), cl (compression level 0..10; for the
+    height field also how much of its grid search and trials run, as hfdraco_encoder -cl).
     The options are hfdraco_encoder's flags: the same options give the same bytes.
     """
     return encode_report(points, normals, colors, method, bpp, bytes, psnr, all_bitplanes, qp, qt,

@@ -714,6 +714,22 @@ struct FieldMemo {
   std::vector<std::pair<double, hf::PositionSection>> cuts;
 };
 
+// How much of the grid search and the trials an encode runs, by Draco's compression level
+// (-cl: less is faster). From 7 (the default) all of it; 4 to 6 the trials on the chosen
+// density only, not on a runner-up within 5 %; 1 to 3 no trials; 0 no search either (the
+// ladder's first step is the grid). Measured in the README's effort table.
+struct SearchEffort {
+  bool walk = true, trials = true, runner_up = true;
+};
+
+SearchEffort SearchEffortOf(int compression_level) {
+  SearchEffort e;
+  e.runner_up = compression_level >= 7;
+  e.trials = compression_level >= 4;
+  e.walk = compression_level >= 1;
+  return e;
+}
+
 struct EncodePass {
   const hf::PreparedHeightField *prepared = nullptr;  // made here if null
   bool trials = true;
@@ -1483,7 +1499,9 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
   if (options.sampling_scale > 0 || !rate_target) {
     SetSamplingScale(options.sampling_scale > 0 ? options.sampling_scale : 1.0, options, &in.codec);
     progress.BeginCandidate(in.codec.geometry.parameterization.sampling_scale);
-    DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, out, &rep, nullptr, nullptr));
+    EncodePass single;
+    single.trials = SearchEffortOf(options.compression_level).trials;
+    DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, out, &rep, nullptr, nullptr, single));
     progress.Finish();
     return draco::OkStatus();
   }
@@ -1600,6 +1618,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     start = nearest(scale_cap);
     DRACO_ASSIGN_OR_RETURN(best, evaluate(kLadder[start]));
   }
+  const SearchEffort effort = SearchEffortOf(options.compression_level);
   // The two best candidates (by `better`): only their prepared fields are kept, for the trials.
   auto runner_up = [&]() -> Candidate * {
     Candidate *second = nullptr;
@@ -1616,7 +1635,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
       }
   };
   int direction = 1;
-  if (eligible(start - 1)) {
+  if (effort.walk && eligible(start - 1)) {
     DRACO_ASSIGN_OR_RETURN(Candidate *denser, evaluate(kLadder[start - 1]));
     if (better(*denser, *best)) {
       best = denser;
@@ -1624,7 +1643,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     }
   }
   keep_best_two();
-  for (int k = direction < 0 ? start - 2 : start + 1; eligible(k); k += direction) {
+  for (int k = direction < 0 ? start - 2 : start + 1; effort.walk && eligible(k); k += direction) {
     DRACO_ASSIGN_OR_RETURN(Candidate *c, evaluate(kLadder[k]));
     if (!better(*c, *best)) break;
     best = c;
@@ -1640,8 +1659,8 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
   std::vector<Candidate *> finalists = {best};
   Candidate *second = runner_up();
   constexpr double kCloseRatio = 1.05;
-  if (second != nullptr && second->report.target_met && best->report.target_met &&
-      second->error <= kCloseRatio * best->error)
+  if (effort.trials && effort.runner_up && second != nullptr && second->report.target_met &&
+      best->report.target_met && second->error <= kCloseRatio * best->error)
     finalists.push_back(second);
   // The finalists are coded from their prepared fields: no grid is built again, so the
   // neighbour graph and the normals go (the MLS surface stays, for the meter). They stood
@@ -1661,6 +1680,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     EncodePass final_pass;
     final_pass.prepared = f->prepared.get();
     final_pass.memo = &f->memo;
+    final_pass.trials = effort.trials;
     DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, &done->bytes, &done->report,
                                           &done->decoded, &meter, final_pass));
     f->prepared.reset();
