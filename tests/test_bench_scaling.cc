@@ -275,6 +275,9 @@ TEST_F(BenchScaling, BadSizesAreRefused) {
       {"-scaling 0.002 -scale 0", "-scale takes a grid density in (0, 16], got '0'"},
       {"-scaling 0.002 -scale x", "-scale takes a grid density in (0, 16], got 'x'"},
       {"-i model.ply -scale 1", "-scale only applies to -scaling"},
+      {"-scaling 0.002 -hf_cl 7,0", "-scaling takes one -hf_cl level"},
+      {"-scaling 0.002 -hf_cl 11", "bad level '11' in -hf_cl (0..10)"},
+      {"-scaling 0.002 -hf_cl x", "bad level 'x' in -hf_cl (0..10)"},
   };
   for (const Case &c : cases) {
     const auto run = RunCommand(bench_ + " " + c.args);

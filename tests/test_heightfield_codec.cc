@@ -374,6 +374,9 @@ TEST_F(HeightFieldCodec, CompressionLevelSetsTheSearchAndTheTrials) {
     EXPECT_TRUE(run.report.target_met) << "cl " << level;
     EXPECT_LE(8.0 * run.bytes.size() / cloud_->num_points(), 1.5) << "cl " << level;
     EXPECT_EQ(Decode(run.bytes).size(), run.report.output_points) << "cl " << level;
+    // Both figures reach the report, also where the search's one is reused.
+    EXPECT_GT(run.report.measured_e_rms_units, 0) << "cl " << level;
+    EXPECT_GT(run.report.measured_points_units, 0) << "cl " << level;
     return run;
   };
   const Run full = encode(7), fewer = encode(5), untried = encode(3), single = encode(0);

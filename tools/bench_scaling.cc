@@ -78,11 +78,15 @@ std::vector<ScalingCodec> BuildCodecs(const ScalingOptions &o) {
   ho.bits_per_point = o.bits_per_point;
   ho.threads = o.threads;
   ho.sampling_scale = o.sampling_scale;
+  ho.compression_level = o.heightfield_level;
   char params[64];
   if (o.sampling_scale > 0)
     std::snprintf(params, sizeof(params), "bpp=%g,scale=%g", o.bits_per_point, o.sampling_scale);
   else
     std::snprintf(params, sizeof(params), "bpp=%g", o.bits_per_point);
+  if (o.heightfield_level != 7)
+    std::snprintf(params + std::strlen(params), sizeof(params) - std::strlen(params), ",cl=%d",
+                  o.heightfield_level);
   codecs.push_back({"heightfield", params,
                     [ho](const draco::PointCloud &pc, draco::EncoderBuffer *out) {
                       return hfdraco::EncodeHeightField(pc, ho, out);

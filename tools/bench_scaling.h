@@ -25,6 +25,7 @@ struct ScalingOptions {
   double sampling_scale = 0.0;
   int threads = 0;               // height-field encoder threads (<= 0: all cores)
   int compression_level = 7;     // kd-tree reference (qp 11)
+  int heightfield_level = 7;     // the height field's -cl (how much it searches)
   bool measure_memory = true;
   std::string csv_path, svg_path;
 };

@@ -89,7 +89,7 @@ void Usage() {
   std::printf(
       "Usage: hfdraco_bench -i MODEL [options]\n"
       "       hfdraco_bench -scaling LIST|default [-bpp X] [-scale S] [-threads N] [-cl N]\n"
-      "                     [-csv FILE] [-svg FILE] [-no_memory]\n"
+      "                     [-hf_cl N] [-csv FILE] [-svg FILE] [-no_memory]\n"
       "Runs codec configurations on MODEL (PLY/OBJ/LAS/DRC, read as a point cloud) in one process\n"
       "and prints one row per configuration: size, bits per input point, paper E_rms (units of\n"
       "1e-4 x bbox diagonal) and its PSNR, the exact mesh error e_mesh_sym (same units; only\n"
@@ -127,7 +127,8 @@ void Usage() {
       "  -scaling LIST  cost per point instead of a model: generates the bumpy sphere of\n"
       "                 hfdraco_make_surface at each size of LIST (millions of points, e.g.\n"
       "                 0.05,0.1,0.25; 'default' = 0.25,1,4,8), encodes it with the height\n"
-      "                 field at one -bpp rate (default 2; -threads: its encoder threads) and\n"
+      "                 field at one -bpp rate (default 2; -threads: its encoder threads;\n"
+      "                 -hf_cl: one level) and\n"
       "                 with kd_tree qp=11 (-cl) for reference, decodes both, one timed run\n"
       "                 each. Rows: bytes, bpp, encode seconds (wall and CPU), decode\n"
       "                 seconds, encode and decode peak memory (MiB and bytes per input\n"
@@ -301,6 +302,10 @@ int ParseArgs(int argc, char **argv, Options *o) {
     }
     if (o->bpp_given && o->bpps.size() != 1) {
       std::fprintf(stderr, "Error: -scaling takes one -bpp rate.\n");
+      return 1;
+    }
+    if (o->hf_levels.size() != 1) {
+      std::fprintf(stderr, "Error: -scaling takes one -hf_cl level.\n");
       return 1;
     }
     return -1;
@@ -507,6 +512,7 @@ int main(int argc, char **argv) {
     scaling.sampling_scale = options.scaling_scale;
     scaling.threads = options.threads;
     scaling.compression_level = options.compression_level;
+    scaling.heightfield_level = options.hf_levels[0];
     scaling.measure_memory = options.measure_memory;
     scaling.csv_path = options.csv_path;
     scaling.svg_path = options.svg_path;

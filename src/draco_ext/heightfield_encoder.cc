@@ -1685,7 +1685,16 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
                                           &done->decoded, &meter, final_pass));
     f->prepared.reset();
     progress.Measuring();
-    done->figures = meter.Measure(done->decoded, true, true);
+    // The same file as the candidate's (no trials, or none that changed it, and no colours on
+    // the grid): the same decoded points, so the figure measured for the search stands.
+    const bool same_file =
+        done->bytes.size() == f->bytes.size() &&
+        std::equal(done->bytes.data(), done->bytes.data() + done->bytes.size(), f->bytes.data());
+    const bool have_mls = same_file && f->figures.mls >= 0;
+    const bool have_points = same_file && f->figures.points >= 0;
+    done->figures = meter.Measure(done->decoded, !have_mls, !have_points);
+    if (have_mls) done->figures.mls = f->figures.mls;
+    if (have_points) done->figures.points = f->figures.points;
     done->error = points_metric ? done->figures.points : done->figures.mls;
     if (options.log && finalists.size() > 1) {
       char line[200];
