@@ -374,9 +374,11 @@ TEST_F(HeightFieldCodec, CompressionLevelSetsTheSearchAndTheTrials) {
     EXPECT_TRUE(run.report.target_met) << "cl " << level;
     EXPECT_LE(8.0 * run.bytes.size() / cloud_->num_points(), 1.5) << "cl " << level;
     EXPECT_EQ(Decode(run.bytes).size(), run.report.output_points) << "cl " << level;
-    // Both figures reach the report, also where the search's one is reused.
-    EXPECT_GT(run.report.measured_e_rms_units, 0) << "cl " << level;
-    EXPECT_GT(run.report.measured_points_units, 0) << "cl " << level;
+    // A search reports both figures, also where the search's one is reused for the file.
+    if (level > 0) {
+      EXPECT_GT(run.report.measured_e_rms_units, 0) << "cl " << level;
+      EXPECT_GT(run.report.measured_points_units, 0) << "cl " << level;
+    }
     return run;
   };
   const Run full = encode(7), fewer = encode(5), untried = encode(3), single = encode(0);
@@ -389,6 +391,9 @@ TEST_F(HeightFieldCodec, CompressionLevelSetsTheSearchAndTheTrials) {
   EXPECT_EQ(untried.report.sampling_scale, full.report.sampling_scale);
   EXPECT_EQ(single.trial_lines, 0);
   EXPECT_EQ(single.report.scales_tried, 1u);
+  // Level 0 encodes the search's first step: a quarter of the bits per point below 3 bpp,
+  // the ladder step nearest 0.375 here.
+  EXPECT_EQ(single.report.sampling_scale, 0.35);
   // A given grid density runs the level's trials too: level 3 at the density it chose is its
   // own file.
   {

@@ -1470,6 +1470,57 @@ void FreePositionValues(draco::PointCloud *cloud) {
   *position = std::move(empty);
 }
 
+// The grid densities of the search (-scale auto). From 3 bits per point a denser grid than a
+// cell per input point can pay for itself (it samples the surface finer, covers unevenly
+// sampled input better, and the MLS surface of denser decoded points follows the original's
+// detail closer), up to 0.75 times the target in bits per input point (a decoded point needs
+// a bit or more: measured on bunny, horse, nefertiti and igea from 4 to 14 bpp) less what
+// other attributes cost per decoded point. Below, frames, masks and heights of a cell per
+// point cost more than the surface's detail is worth: a sparser grid spends the bits on fewer,
+// better heights, and the decoded points' MLS surface interpolates between them (dragon at
+// 1 bpp, e_mesh_sym: 3.64 at scale 1, 2.38 at 0.5, 1.60 at 0.25). The search starts at the
+// step nearest to a quarter of the bits per point below 3 bpp (the best scale on dragon from
+// 0.25 to 2 bpp), at the densest allowed from 3 (down to a cell per point), and walks in half
+// octaves towards the better neighbour until the error rises (or a target missed at one step
+// is met at the next: the smallest file is then the sparsest grid's).
+class GridLadder {
+ public:
+  explicit GridLadder(double target_bpp)
+      : target_bpp_(target_bpp),
+        cap_(std::max(1.5, 0.75 * target_bpp)),
+        // From 3 bpp no sparser grid than a cell per point: every input point comes back (a
+        // smooth surface would measure better sparser still, but a file at such rates is
+        // asked to keep its points).
+        floor_(target_bpp >= 3.0 ? 1.0 : 0.0) {}
+  // Other attributes cost bits per decoded point too, which a denser grid multiplies.
+  void CapForAttributes(double attribute_bits_per_point) {
+    cap_ = std::max(1.5, 0.75 * target_bpp_ / (1.0 + 0.75 * attribute_bits_per_point));
+  }
+  double cap() const { return cap_; }
+  double Scale(int k) const { return kSteps[k]; }
+  bool Eligible(int k) const {
+    return k >= 0 && k < kCount && kSteps[k] <= cap_ && kSteps[k] >= floor_;
+  }
+  // The eligible step nearest to `scale` in log scale (-1 if none is).
+  int Nearest(double scale) const {
+    int found = -1;
+    for (int k = 0; k < kCount; ++k)
+      if (Eligible(k) && (found < 0 || std::abs(std::log(kSteps[k] / scale)) <
+                                           std::abs(std::log(kSteps[found] / scale))))
+        found = k;
+    return found;
+  }
+  int Start() const { return Nearest(target_bpp_ < 3.0 ? 0.25 * target_bpp_ : cap_); }
+  double StartScale() const { return Scale(Start()); }  // some step is always eligible
+
+ private:
+  static constexpr double kSteps[] = {6.0,  4.0,   3.0,  2.0,   1.5,   1.0,   0.7,   0.5,
+                                      0.35, 0.25,  0.18, 0.12,  0.09,  0.06,  0.045, 0.03,
+                                      0.022, 0.015, 0.011, 0.008, 0.006};
+  static constexpr int kCount = static_cast<int>(sizeof(kSteps) / sizeof(kSteps[0]));
+  double target_bpp_, cap_, floor_;
+};
+
 // EncodeHeightField of `input`; `owned` is `input` where the caller handed it over.
 draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCloud *owned,
                                   const HeightFieldEncoderOptions &options,
@@ -1492,15 +1543,21 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     target_bpp -= colour_bpp;
   }
   // Progress: one encode, or a search of typically 3 to 5 grid densities (4 expected).
-  const bool searched = options.sampling_scale <= 0 && rate_target;
+  const SearchEffort effort = SearchEffortOf(options.compression_level);
+  const bool searched = options.sampling_scale <= 0 && rate_target && effort.walk;
   EncodeProgressTracker progress(options.progress, searched ? 4 : 1, searched);
   progress.Attach(&in.codec.geometry.on_stage);
   in.progress = &progress;
-  if (options.sampling_scale > 0 || !rate_target) {
-    SetSamplingScale(options.sampling_scale > 0 ? options.sampling_scale : 1.0, options, &in.codec);
+  if (!searched) {
+    // A given scale; a quality target (at a cell per point); or no search (-cl 0): the
+    // ladder's first step.
+    const double scale = options.sampling_scale > 0 ? options.sampling_scale
+                         : rate_target ? GridLadder(target_bpp).StartScale()
+                                       : 1.0;
+    SetSamplingScale(scale, options, &in.codec);
     progress.BeginCandidate(in.codec.geometry.parameterization.sampling_scale);
     EncodePass single;
-    single.trials = SearchEffortOf(options.compression_level).trials;
+    single.trials = effort.trials;
     DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, out, &rep, nullptr, nullptr, single));
     progress.Finish();
     return draco::OkStatus();
@@ -1578,47 +1635,14 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     tried.push_back(std::move(c));
     return tried.back().get();
   };
-  // The grid densities: from 3 bits per point a denser grid than a cell per input point can
-  // pay for itself (it samples the surface finer, covers unevenly sampled input better, and
-  // the MLS surface of denser decoded points follows the original's detail closer), up to
-  // 0.75 times the target in bits per input point (a decoded point needs a bit or more:
-  // measured on bunny, horse, nefertiti and igea from 4 to 14 bpp) less what other attributes
-  // cost per decoded point. Below, frames, masks and heights of a cell per point cost more
-  // than the surface's detail is worth: a sparser grid spends the bits on fewer, better
-  // heights, and the decoded points' MLS surface interpolates between them (dragon at 1 bpp,
-  // e_mesh_sym: 3.64 at scale 1, 2.38 at 0.5, 1.60 at 0.25). The search starts at the step
-  // nearest to a quarter of the bits per point below 3 bpp (the best scale on dragon from
-  // 0.25 to 2 bpp), at the densest allowed from 3 (down to a cell per point), and walks in
-  // half octaves towards the better neighbour until the error rises (or a target missed at
-  // one step is met at the next: the smallest file is then the sparsest grid's).
-  static constexpr double kLadder[] = {6.0,  4.0,   3.0,  2.0,   1.5,   1.0,   0.7,   0.5,
-                                       0.35, 0.25,  0.18, 0.12,  0.09,  0.06,  0.045, 0.03,
-                                       0.022, 0.015, 0.011, 0.008, 0.006};
-  constexpr int kSteps = static_cast<int>(sizeof(kLadder) / sizeof(kLadder[0]));
-  double scale_cap = std::max(1.5, 0.75 * target_bpp);
-  // From 3 bpp no sparser grid than a cell per point: every input point comes back (a smooth
-  // surface would measure better sparser still, but a file at such rates is asked to keep its
-  // points).
-  const double scale_floor = target_bpp >= 3.0 ? 1.0 : 0.0;
-  auto eligible = [&](int k) {
-    return k >= 0 && k < kSteps && kLadder[k] <= scale_cap && kLadder[k] >= scale_floor;
-  };
-  auto nearest = [&](double scale) {
-    int found = -1;
-    for (int k = 0; k < kSteps; ++k)
-      if (eligible(k) && (found < 0 || std::abs(std::log(kLadder[k] / scale)) <
-                                           std::abs(std::log(kLadder[found] / scale))))
-        found = k;
-    return found;
-  };
-  int start = nearest(target_bpp < 3.0 ? 0.25 * target_bpp : scale_cap);
-  DRACO_ASSIGN_OR_RETURN(Candidate *best, evaluate(kLadder[start]));
-  scale_cap = std::max(1.5, 0.75 * target_bpp / (1.0 + 0.75 * attribute_bits_per_point));
-  if (!eligible(start)) {  // the first candidate only served to measure the attributes
-    start = nearest(scale_cap);
-    DRACO_ASSIGN_OR_RETURN(best, evaluate(kLadder[start]));
+  GridLadder ladder(target_bpp);
+  int start = ladder.Start();
+  DRACO_ASSIGN_OR_RETURN(Candidate *best, evaluate(ladder.Scale(start)));
+  ladder.CapForAttributes(attribute_bits_per_point);
+  if (!ladder.Eligible(start)) {  // the first candidate only served to measure the attributes
+    start = ladder.Nearest(ladder.cap());
+    DRACO_ASSIGN_OR_RETURN(best, evaluate(ladder.Scale(start)));
   }
-  const SearchEffort effort = SearchEffortOf(options.compression_level);
   // The two best candidates (by `better`): only their prepared fields are kept, for the trials.
   auto runner_up = [&]() -> Candidate * {
     Candidate *second = nullptr;
@@ -1635,16 +1659,16 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
       }
   };
   int direction = 1;
-  if (effort.walk && eligible(start - 1)) {
-    DRACO_ASSIGN_OR_RETURN(Candidate *denser, evaluate(kLadder[start - 1]));
+  if (ladder.Eligible(start - 1)) {
+    DRACO_ASSIGN_OR_RETURN(Candidate *denser, evaluate(ladder.Scale(start - 1)));
     if (better(*denser, *best)) {
       best = denser;
       direction = -1;
     }
   }
   keep_best_two();
-  for (int k = direction < 0 ? start - 2 : start + 1; effort.walk && eligible(k); k += direction) {
-    DRACO_ASSIGN_OR_RETURN(Candidate *c, evaluate(kLadder[k]));
+  for (int k = direction < 0 ? start - 2 : start + 1; ladder.Eligible(k); k += direction) {
+    DRACO_ASSIGN_OR_RETURN(Candidate *c, evaluate(ladder.Scale(k)));
     if (!better(*c, *best)) break;
     best = c;
     keep_best_two();
