@@ -177,11 +177,12 @@ struct HeightFieldEncodeReport {
   size_t wavelet_bits = 0;
   double target_bits_per_point = 0.0;  // what was asked (0 for a quality target)
   bool target_met = true;
-  // With a PSNR target: the E_rms reached (the metric of hfdraco_metrics, on a subsample of
-  // at most 40,000 points per direction), units of 1e-4 * d_B; 0 otherwise.
+  // With a PSNR target or a searched grid density (-scale auto at -cl 1 and above): the E_rms
+  // reached (the metric of hfdraco_metrics, on a subsample of at most 40,000 points per
+  // direction), units of 1e-4 * d_B; 0 otherwise.
   double measured_e_rms_units = 0.0;
-  // With a PSNR target, also the points figure (QualityMetric::kPoints: e_mesh_sym where the
-  // input has faces), same units and sampling; `psnr_metric_units` is the one targeted.
+  // The same, the points figure (QualityMetric::kPoints: e_mesh_sym where the input has
+  // faces), same units and sampling; with a PSNR target `psnr_metric_units` is the one targeted.
   double measured_points_units = 0.0;
   bool points_against_mesh = false;  // the points figure used the reference mesh
   double psnr_metric_units = 0.0;

@@ -723,7 +723,7 @@ struct SearchEffort {
 };
 
 SearchEffort SearchEffortOf(int compression_level) {
-  SearchEffort e;
+  SearchEffort e;  // runner_up implies trials
   e.runner_up = compression_level >= 7;
   e.trials = compression_level >= 4;
   e.walk = compression_level >= 1;
@@ -1683,7 +1683,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
   std::vector<Candidate *> finalists = {best};
   Candidate *second = runner_up();
   constexpr double kCloseRatio = 1.05;
-  if (effort.trials && effort.runner_up && second != nullptr && second->report.target_met &&
+  if (effort.runner_up && second != nullptr && second->report.target_met &&
       best->report.target_met && second->error <= kCloseRatio * best->error)
     finalists.push_back(second);
   // The finalists are coded from their prepared fields: no grid is built again, so the
