@@ -101,7 +101,7 @@ void Usage() {
       "  -cl N          Draco compression level for the stock codecs (default 7)\n"
       "  -hf_cl LIST    the height field's compression levels, a row each (default 7): from\n"
       "                 7 the whole grid search and the trials, 4-6 no runner-up trials,\n"
-      "                 1-3 no trials, 0 no search (README, encode time)\n"
+      "                 1-3 no trials, 0 no search (README, effort)\n"
       "  -codecs LIST   comma-separated subset of kd_tree,sequential,heightfield (default: all)\n"
       "  -bpp LIST      height-field rates in bits per input point (default 1,1.5,2,3,4)\n"
       "  -csv FILE      also write the rows as CSV\n"

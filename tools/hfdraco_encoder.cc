@@ -125,7 +125,7 @@ std::vector<FlagSpec> MakeFlags() {
        "                        every grid density step and the trials on the best two;\n"
        "                        4-6 trials on the best only; 1-3 no trials; 0 no search\n"
        "                        (one grid density: 3x faster on dragon at 2 bpp, up to\n"
-       "                        ~60 % more error on smooth surfaces; README, effort).",
+       "                        64 % more error on smooth surfaces; README, effort).",
        nullptr,
        SetInt(&hfdraco::StockEncodeOptions::compression_level)},
       {"--skip", "<ATTRIBUTE>", "skip a given attribute (NORMAL, TEX_COORD, GENERIC).", nullptr,
