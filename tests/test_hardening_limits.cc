@@ -150,6 +150,87 @@ TEST(InterleavedTarp, EveryPrefixDecodesExactlyToFewerPasses) {
   EXPECT_GE(most.value().units_decoded + 8, most.value().units_planned);
 }
 
+TEST(InterleavedTarp, KeptSymbolsGiveTheSameBytesAsAFreshEncode) {
+  // The rate search encodes the same patches at many cuts from kept symbols; each cut's bytes
+  // must be a fresh EncodeInterleavedTarp's, whether its passes grow, shrink or start again
+  // with another e_max, on any number of threads.
+  for (hf::WaveletMode mode : {hf::WaveletMode::kShapeAdaptive, hf::WaveletMode::kZeroPadding}) {
+    const Patches p = MakePatches(mode);
+    for (int threads : {1, 3}) {
+      SCOPED_TRACE(threads);
+      hf::TarpSymbolCache cache;
+      std::mt19937 rng(11 + threads);
+      for (int cut = 0; cut < 12; ++cut) {
+        SCOPED_TRACE(cut);
+        std::vector<hf::TarpPlan> plans;
+        for (size_t i = 0; i < p.encodings.size(); ++i) {
+          const hf::TarpEncoding &e = p.encodings[i];
+          int passes = cut == 11 ? e.num_passes : static_cast<int>(rng() % (e.num_passes + 1));
+          int max_exponent = e.max_exponent;
+          // Cut 7: patch 1 with a higher e_max (one more, empty, top plane).
+          if (cut == 7 && i == 1) {
+            ++max_exponent;
+            passes = std::min(passes + 2, e.num_passes + 2);
+          }
+          plans.push_back({max_exponent, passes});
+        }
+        const auto fresh = hf::EncodeInterleavedTarp(p.LayoutPointers(), p.CoefficientPointers(),
+                                                     plans, Patches::kMinExponent);
+        ASSERT_TRUE(fresh.ok()) << fresh.status().message();
+        const auto kept = cache.Encode(p.LayoutPointers(), p.CoefficientPointers(), plans,
+                                       Patches::kMinExponent, threads);
+        ASSERT_TRUE(kept.ok()) << kept.status().message();
+        EXPECT_EQ(kept.value(), fresh.value());
+      }
+      EXPECT_GT(cache.symbols(), 0u);
+      // A copy starts empty (the copied field may change its streams); Clear empties.
+      const hf::TarpSymbolCache copy = cache;
+      EXPECT_EQ(copy.symbols(), 0u);
+      cache.Clear();
+      EXPECT_EQ(cache.symbols(), 0u);
+    }
+  }
+  // Bad arguments are refused as EncodeInterleavedTarp refuses them.
+  const Patches p = MakePatches(hf::WaveletMode::kShapeAdaptive);
+  hf::TarpSymbolCache cache;
+  std::vector<hf::TarpPlan> plans;
+  for (const hf::TarpEncoding &e : p.encodings) plans.push_back({e.max_exponent, e.num_passes + 1});
+  EXPECT_FALSE(cache.Encode(p.LayoutPointers(), p.CoefficientPointers(), plans,
+                            Patches::kMinExponent, 1)
+                   .ok());
+  plans.pop_back();
+  EXPECT_FALSE(cache.Encode(p.LayoutPointers(), p.CoefficientPointers(), plans,
+                            Patches::kMinExponent, 1)
+                   .ok());
+}
+
+TEST(InterleavedTarp, TheReconstructionIsWhatTheDecoderDecodes) {
+  // The encoder measures its cuts on TarpReconstruction's coefficients instead of decoding
+  // its stream: they must be the decoder's, bit for bit, at every pass count.
+  for (hf::WaveletMode mode : {hf::WaveletMode::kShapeAdaptive, hf::WaveletMode::kZeroPadding}) {
+    const Patches p = MakePatches(mode);
+    int most = 0;
+    for (const hf::TarpEncoding &e : p.encodings) most = std::max(most, e.num_passes);
+    for (int passes = 0; passes <= most; ++passes) {
+      SCOPED_TRACE(passes);
+      std::vector<hf::TarpPlan> plans;
+      for (const hf::TarpEncoding &e : p.encodings)
+        plans.push_back({e.max_exponent, std::min(passes, e.num_passes)});
+      const std::vector<uint8_t> s = hf::EncodeInterleavedTarp(
+          p.LayoutPointers(), p.CoefficientPointers(), plans, Patches::kMinExponent).value();
+      const auto decoded = hf::DecodeInterleavedTarp(p.LayoutPointers(), plans,
+                                                     Patches::kMinExponent, s.data(), s.size(),
+                                                     s.size(), UINT64_MAX);
+      ASSERT_TRUE(decoded.ok());
+      for (size_t i = 0; i < plans.size(); ++i) {
+        std::vector<double> reconstructed = {1.0, 2.0};  // replaced
+        hf::TarpReconstruction(p.layouts[i], p.coefficients[i], plans[i], &reconstructed);
+        EXPECT_EQ(reconstructed, decoded.value().coefficients[i]) << "patch " << i;
+      }
+    }
+  }
+}
+
 TEST(InterleavedTarp, TheMostSignificantPlanesOfEveryPatchComeFirst) {
   // Patch 0: planes 3..0 (7 passes); 1: 5..0 (11); 2: nothing; 3: planes 5..4, 2 passes.
   const std::vector<hf::TarpPlan> plans = {{3, 7}, {5, 11}, {0, 0}, {5, 2}};

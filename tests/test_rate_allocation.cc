@@ -276,3 +276,59 @@ TEST(RateAllocation, OverheadHintLandsTheCutWithinTheTolerance) {
     }
   }
 }
+
+TEST(RateAllocation, TheEncodersReconstructionOfACutIsTheDecodersPoints) {
+  // The encoder takes a cut's points from the coefficients its passes give
+  // (ReconstructPositionSection) instead of decoding the section: at every cut, and after
+  // the wavelet levels changed per patch, they must be the decoder's to the bit, and the
+  // kept symbols must give the same section as the field's copy (which starts without).
+  const hftest::SampledSurface torus = hftest::SampleTorus(1.0, 0.35, 0.02);
+  hf::CodecOptions options;
+  options.geometry.partition.split_angle_degrees = 20.0;
+  options.geometry.partition.merge_angle_degrees = 25.0;
+  auto prepared = hf::PrepareHeightField(torus.points, &torus.normals, options);
+  ASSERT_TRUE(prepared.ok()) << prepared.status().message();
+  const hf::PreparedHeightField &full = prepared.value();
+  size_t changed = 0;
+  // At a low rate's price of a bit, some patches take fewer levels.
+  auto leveled = hf::ChooseWaveletLevels(full, CutToBytes(full, 800.0, -1.0).lambda, 2, &changed);
+  ASSERT_TRUE(leveled.ok());
+  const hf::PreparedHeightField *fields[2] = {&full, &leveled.value()};
+  for (const hf::PreparedHeightField *p : fields) {
+    for (const double bytes : {0.0, 800.0, 3000.0, 6000.0, 1e9}) {
+      SCOPED_TRACE(bytes);
+      const hf::PositionSection s = CutToBytes(*p, bytes, -1.0);
+      const hf::PreparedHeightField copy = *p;
+      EXPECT_EQ(CutToBytes(copy, bytes, -1.0).bytes, s.bytes);
+      size_t consumed = 0;
+      auto decoding = hf::ParseGeometrySection(p->geometry_section.data(),
+                                               p->geometry_section.size(), &consumed, 2);
+      ASSERT_TRUE(decoding.ok());
+      hf::GeometrySection decoder_geometry = std::move(decoding).value();
+      hf::GeometrySection encoder_geometry = decoder_geometry;
+      size_t decoder_consumed = 0, encoder_consumed = 0;
+      auto decoded = hf::DecodePositionSection(&decoder_geometry, s.bytes.data(), s.bytes.size(),
+                                               &decoder_consumed, nullptr, 2);
+      ASSERT_TRUE(decoded.ok());
+      auto reconstructed =
+          hf::ReconstructPositionSection(*p, s, &encoder_geometry, &encoder_consumed, 3);
+      ASSERT_TRUE(reconstructed.ok()) << reconstructed.status().message();
+      ASSERT_EQ(reconstructed.value().size(), decoded.value().size());
+      EXPECT_TRUE(reconstructed.value() == decoded.value());
+      EXPECT_EQ(encoder_consumed, decoder_consumed);
+      for (size_t i = 0; i < p->patches.patches.size(); ++i)
+        ASSERT_EQ(encoder_geometry.patches.patches[i].heights,
+                  decoder_geometry.patches.patches[i].heights) << "patch " << i;
+    }
+  }
+  EXPECT_GT(changed, 0u);  // the second field differs from the first
+  // A section of another field is refused, not misread.
+  const hf::PositionSection other = CutToBytes(full, 3000.0, -1.0);
+  hf::PreparedHeightField fewer = full;
+  fewer.patches.patches.pop_back();
+  size_t consumed = 0;
+  hf::GeometrySection geometry = hf::ParseGeometrySection(full.geometry_section.data(),
+                                                          full.geometry_section.size(),
+                                                          &consumed, 1).value();
+  EXPECT_FALSE(hf::ReconstructPositionSection(fewer, other, &geometry, &consumed, 1).ok());
+}

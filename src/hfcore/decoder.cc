@@ -123,6 +123,40 @@ StatusOr<GeometrySection> ParseGeometrySection(const uint8_t *data, size_t size,
 
 namespace {
 
+// Per patch, in parallel (each writes only its own heights): the inverse transform, in place
+// in the coefficients, which become the heights (zeros without passes); first[k] the index of
+// patch k's first point (ReconstructPoints's order), first[P] their number.
+Status HeightsFromCoefficients(GeometrySection *geometry,
+                               std::vector<std::vector<double>> *coefficients,
+                               const std::vector<int> &passes, int threads,
+                               std::vector<size_t> *first_point) {
+  const size_t n = geometry->patches.patches.size();
+  if (coefficients->size() != n || passes.size() != n || geometry->layouts.size() != n)
+    return InvalidArgument("position section: one coefficient array per patch needed");
+  std::vector<Status> status(n);
+  std::vector<size_t> &first = *first_point;
+  first.assign(n + 1, 0);
+  ParallelForRange(n, threads, 4, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      Patch &p = geometry->patches.patches[i];
+      std::vector<double> &c = (*coefficients)[i];
+      if (c.size() != geometry->layouts[i].coefficient_mask.size()) {
+        status[i] = InvalidArgument("position section: coefficients do not match patch " +
+                                    std::to_string(i) + "'s layout");
+        continue;
+      }
+      if (passes[i] > 0) status[i] = InverseWavelet(geometry->layouts[i], &c);
+      p.heights = std::move(c);
+      first[i + 1] = p.MaskedCount();
+    }
+  });
+  for (size_t i = 0; i < n; ++i) {
+    HF_RETURN_IF_ERROR(status[i]);
+    first[i + 1] += first[i];
+  }
+  return Status::Ok();
+}
+
 // DecodePositionSection up to the points: the heights of every patch, and first[k] the index
 // of patch k's first point (first[P] = their number).
 Status DecodeHeights(GeometrySection *geometry, const uint8_t *data, size_t size,
@@ -159,25 +193,8 @@ Status DecodeHeights(GeometrySection *geometry, const uint8_t *data, size_t size
                       DecodeInterleavedTarp(layouts, plans, geometry->stream.height_min_exponent,
                                             data + header_bytes, present, declared, budget,
                                             threads, &buffers));
-  // Per patch, in parallel (each writes only its own heights and points): the inverse
-  // transform, in place in the decoded coefficients, which become the heights; then the
-  // points, at the patch's place in the output (ReconstructPoints's order).
-  std::vector<Status> status(n);
-  std::vector<size_t> &first = *first_point;
-  first.assign(n + 1, 0);
-  ParallelForRange(n, threads, 4, [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      Patch &p = geometry->patches.patches[i];
-      if (decoded.passes[i] > 0)
-        status[i] = InverseWavelet(geometry->layouts[i], &decoded.coefficients[i]);
-      p.heights = std::move(decoded.coefficients[i]);  // zeros without passes
-      first[i + 1] = p.MaskedCount();
-    }
-  });
-  for (size_t i = 0; i < n; ++i) {
-    HF_RETURN_IF_ERROR(status[i]);
-    first[i + 1] += first[i];
-  }
+  HF_RETURN_IF_ERROR(
+      HeightsFromCoefficients(geometry, &decoded.coefficients, decoded.passes, threads, first_point));
   if (info != nullptr) {
     info->truncated = present < declared;
     info->units_planned = decoded.units_planned;
@@ -215,6 +232,16 @@ StatusOr<PointList> DecodePositionSection(GeometrySection *geometry, const uint8
                                           PositionDecodeInfo *info, int threads) {
   std::vector<size_t> first;
   HF_RETURN_IF_ERROR(DecodeHeights(geometry, data, size, consumed, info, threads, &first));
+  PointList points(first.back());
+  WritePoints(*geometry, first, threads, [&](size_t i, const Vec3 &p) { points[i] = p; });
+  return points;
+}
+
+StatusOr<PointList> PointsFromCoefficients(GeometrySection *geometry,
+                                           std::vector<std::vector<double>> coefficients,
+                                           const std::vector<int> &passes, int threads) {
+  std::vector<size_t> first;
+  HF_RETURN_IF_ERROR(HeightsFromCoefficients(geometry, &coefficients, passes, threads, &first));
   PointList points(first.back());
   WritePoints(*geometry, first, threads, [&](size_t i, const Vec3 &p) { points[i] = p; });
   return points;

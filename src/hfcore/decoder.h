@@ -49,6 +49,14 @@ StatusOr<PointList> DecodePositionSection(GeometrySection *geometry, const uint8
                                           size_t size, size_t *consumed,
                                           PositionDecodeInfo *info = nullptr, int threads = 0);
 
+// What DecodePositionSection does after the tarp stream: the heights of `geometry`'s patches
+// from their decoded Mallat coefficients (one array per patch, its layout's size; `passes`
+// per patch, 0 = none decoded: the array holds zeros) and the points. For the encoder, which
+// knows the coefficients its own whole section decodes to (TarpReconstruction).
+StatusOr<PointList> PointsFromCoefficients(GeometrySection *geometry,
+                                           std::vector<std::vector<double>> coefficients,
+                                           const std::vector<int> &passes, int threads = 0);
+
 // The same, with the points rounded to float32 into xyz[0, 3 * *points) (room for
 // `max_points` points), without the binary64 point list.
 Status DecodePositionSectionToFloats(GeometrySection *geometry, const uint8_t *data, size_t size,

@@ -20,6 +20,11 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
+// A patch's share of the per-patch work (transform, tarp): its grid cells.
+size_t PatchCells(const PreparedHeightField &field, size_t patch) {
+  return field.patches.patches[patch].mask.size();
+}
+
 PatchFrame ToPatchFrame(const DecodedFrame &d) {
   PatchFrame f;
   f.origin = d.origin;
@@ -256,6 +261,7 @@ StatusOr<PreparedHeightField> DropPatches(const PreparedHeightField &prepared,
   out.wavelet_seconds = prepared.wavelet_seconds;
   out.tarp_seconds = prepared.tarp_seconds;
   out.precompensation_seconds = prepared.precompensation_seconds;
+  out.threads = prepared.threads;
   for (size_t i = 0; i < n; ++i) {
     if (drop[i]) continue;
     out.headers.push_back(prepared.headers[i]);
@@ -296,7 +302,7 @@ StatusOr<PreparedHeightField> ChooseWaveletLevels(const PreparedHeightField &pre
   std::vector<WaveletLayout> layouts(n);
   std::vector<std::vector<double>> coefficients(n);
   std::vector<TarpEncoding> encodings(n);
-  ParallelFor(n, threads, [&](size_t i) {
+  ParallelForLargestFirst(n, threads, [&](size_t i) { return PatchCells(prepared, i); }, [&](size_t i) {
     const Patch &p = prepared.patches.patches[i];
     const int effective = EffectiveWaveletLevels(p.frame.width, p.frame.height, max_levels);
     const double base = cost(prepared.encodings[i]) + level_bits(0);
@@ -343,6 +349,7 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
                                                  const CodecOptions &options) {
   PreparedHeightField out;
   out.input_points = points.size();
+  out.threads = options.geometry.threads;
   if (points.empty()) return InvalidArgument("the point cloud is empty");
   for (const Vec3 &p : points)
     if (!p.allFinite()) return InvalidArgument("the point cloud has non-finite coordinates");
@@ -400,7 +407,8 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
   out.coefficients.resize(n);
   std::vector<Status> statuses(n);
   std::vector<double> wavelet_time(n, 0.0), tarp_time(n, 0.0);
-  ParallelFor(n, options.geometry.threads, [&](size_t i) {
+  ParallelForLargestFirst(n, options.geometry.threads, [&](size_t i) { return PatchCells(out, i); },
+                          [&](size_t i) {
     statuses[i] = TransformAndEncode(out.stream, out.patches.patches[i],
                                      PatchWaveletLevels(out.stream, out.headers[i]),
                                      &out.layouts[i], &out.coefficients[i], &out.encodings[i],
@@ -415,6 +423,7 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
 }
 
 void ReleaseTransforms(PreparedHeightField *prepared) {
+  prepared->stream_symbols.Clear();
   std::vector<WaveletLayout>().swap(prepared->layouts);
   std::vector<std::vector<double>>().swap(prepared->coefficients);
 }
@@ -427,7 +436,7 @@ Status RestoreTransforms(PreparedHeightField *prepared, int threads) {
   p.layouts.resize(n);
   p.coefficients.resize(n);
   std::vector<Status> statuses(n);
-  ParallelFor(n, threads, [&](size_t i) {
+  ParallelForLargestFirst(n, threads, [&](size_t i) { return PatchCells(p, i); }, [&](size_t i) {
     statuses[i] = Transform(p.stream, p.patches.patches[i], PatchWaveletLevels(p.stream, p.headers[i]),
                             &p.layouts[i], &p.coefficients[i]);
   });
@@ -461,8 +470,9 @@ StatusOr<PositionSection> AssemblePositionSection(const PreparedHeightField &pre
     plans[i] = {e.max_exponent, point.passes};
   }
   HF_ASSIGN_OR_RETURN(std::vector<uint8_t> stream,
-                      EncodeInterleavedTarp(layouts, coefficients, plans,
-                                            prepared.stream.height_min_exponent));
+                      prepared.stream_symbols.Encode(layouts, coefficients, plans,
+                                                     prepared.stream.height_min_exponent,
+                                                     prepared.threads));
   // The decoder's cap on cell passes per byte (syntax.h); zeros past the end are implied.
   const uint64_t min_bytes =
       MinPositionStreamBytes(TarpCellPasses(layouts, plans), prepared.mask_bits / 8);
@@ -476,6 +486,33 @@ StatusOr<PositionSection> AssemblePositionSection(const PreparedHeightField &pre
   section.wavelet_bytes = stream.size();
   section.bytes.insert(section.bytes.end(), stream.begin(), stream.end());
   return section;
+}
+
+StatusOr<PointList> ReconstructPositionSection(const PreparedHeightField &prepared,
+                                               const PositionSection &section,
+                                               GeometrySection *geometry, size_t *consumed,
+                                               int threads) {
+  const size_t n = prepared.patches.patches.size();
+  if (section.streams.size() != n || prepared.layouts.size() != n ||
+      prepared.coefficients.size() != n || geometry->layouts.size() != n)
+    return InternalError("ReconstructPositionSection: the section is not the field's");
+  std::vector<std::vector<double>> coefficients(n);
+  std::vector<int> passes(n);
+  for (size_t i = 0; i < n; ++i) {
+    passes[i] = static_cast<int>(section.streams[i].passes);
+    // The decoder's layouts, made from the same masks and levels: the same coefficients.
+    if (geometry->layouts[i].coefficient_mask != prepared.layouts[i].coefficient_mask)
+      return InternalError("ReconstructPositionSection: patch layouts differ");
+    coefficients[i] = std::move(geometry->patches.patches[i].heights);  // its memory
+  }
+  ParallelForRange(n, threads, 4, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      TarpPlan plan{section.streams[i].max_exponent, passes[i]};
+      TarpReconstruction(prepared.layouts[i], prepared.coefficients[i], plan, &coefficients[i]);
+    }
+  });
+  *consumed = section.bytes.size();
+  return PointsFromCoefficients(geometry, std::move(coefficients), passes, threads);
 }
 
 StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,

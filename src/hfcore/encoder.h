@@ -14,7 +14,9 @@
 
 #include "hfcore/coding/syntax.h"
 #include "hfcore/coding/tarp_encoder.h"
+#include "hfcore/coding/tarp_interleave.h"
 #include "hfcore/coding/wavelet.h"
+#include "hfcore/decoder.h"
 #include "hfcore/geometry/height_field_builder.h"
 #include "hfcore/patch.h"
 #include "hfcore/status.h"
@@ -54,6 +56,10 @@ struct PreparedHeightField {
   size_t resampled_points = 0;
   double bbox_diagonal = 0;
   double wavelet_seconds = 0, tarp_seconds = 0, mask_seconds = 0, precompensation_seconds = 0;
+  int threads = 0;  // the options' (<= 0: all cores), for the stream encodes below
+  // AssemblePositionSection's symbols, kept for the next cut of the same field; a copy of the
+  // field starts without (TarpSymbolCache), ReleaseTransforms drops them.
+  mutable TarpSymbolCache stream_symbols;
 };
 
 StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
@@ -122,6 +128,15 @@ StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
 // pass counts (point indices into each patch's TarpEncoding::points).
 StatusOr<PositionSection> AssemblePositionSection(const PreparedHeightField &prepared,
                                                   const std::vector<size_t> &chosen_points);
+
+// The points DecodePositionSection gives for `section` (written whole for `prepared`) with
+// `geometry` parsed from prepared's geometry section, and their heights in `geometry`: from
+// the coefficients the passes reconstruct (TarpReconstruction), patches in parallel, not by
+// decoding the one stream in order. *consumed: the section's size, as the decoder's.
+StatusOr<PointList> ReconstructPositionSection(const PreparedHeightField &prepared,
+                                               const PositionSection &section,
+                                               GeometrySection *geometry, size_t *consumed,
+                                               int threads);
 
 }  // namespace hf
 

@@ -44,8 +44,24 @@ void ParallelForRange(size_t n, int threads, size_t grain,
 }
 
 void ParallelFor(size_t n, int threads, const std::function<void(size_t)> &body) {
-  ParallelForRange(n, threads, 256, [&](size_t b, size_t e) {
+  // Runs of up to 256 indices, at least eight per thread: a loop over a hundred blocks of
+  // points (dragon's 437 k in 4096s) was one run, on one thread.
+  const size_t workers = static_cast<size_t>(ResolveThreadCount(threads));
+  const size_t grain = std::min<size_t>(256, std::max<size_t>(1, n / (8 * workers)));
+  ParallelForRange(n, threads, grain, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) body(i);
+  });
+}
+
+void ParallelForLargestFirst(size_t n, int threads, const std::function<size_t(size_t)> &cost,
+                             const std::function<void(size_t)> &body) {
+  std::vector<std::pair<size_t, size_t>> order(n);  // (cost, index)
+  for (size_t i = 0; i < n; ++i) order[i] = {cost(i), i};
+  std::sort(order.begin(), order.end(), [](const auto &a, const auto &b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  ParallelForRange(n, threads, 1, [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) body(order[k].second);
   });
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "hfcore/coding/arithmetic_decoder.h"
@@ -310,64 +311,229 @@ size_t DecodeUnits(const std::vector<const WaveletLayout *> &layouts,
   return limit;
 }
 
+// EncodeTarp's symbols of one unit (tarp_encoder.cc), found by the decoder's scan: the same
+// positions and probabilities, without the work no symbol reads. emit(bit, probability, raw):
+// raw bits (signs, refinements) have probability one half.
+template <typename Emit>
+void ScanUnit(const WaveletLayout &layout, const double *c, const tarp_internal::PassInfo &info,
+              PatchDecoder *d, PassScratch *scratch, Emit emit) {
+  tarp_internal::CodingState &state = d->state;
+  tarp_internal::SignificanceContexts &contexts = *d->contexts;
+  const double threshold = std::ldexp(1.0, info.exponent);
+  if (info.refinement) {
+    double *reconstruction = state.reconstruction.data();
+    const double half = 0.5 * threshold;
+    for (const uint32_t index : d->refine) {
+      const double magnitude = std::fabs(reconstruction[index]);
+      const bool up = std::fabs(c[index]) >= magnitude;
+      emit(up, kProbabilityHalf, true);
+      const double refined = up ? magnitude + half : magnitude - half;
+      reconstruction[index] = reconstruction[index] < 0 ? -refined : refined;
+    }
+    return;
+  }
+  const uint8_t *significant_now = state.significant.data();
+  DecodeSignificancePass(layout, d, scratch,
+                         [&](size_t index, size_t band, int32_t parent, double probability) {
+                           const bool significant = std::fabs(c[index]) >= threshold;
+                           emit(significant,
+                                contexts.ProbabilityWithParent(band, parent, probability,
+                                                               significant_now),
+                                false);
+                           contexts.Update(significant);
+                           if (significant) {
+                             const bool negative = c[index] < 0;
+                             emit(negative, kProbabilityHalf, true);
+                             state.reconstruction[index] = (negative ? -1.5 : 1.5) * threshold;
+                           }
+                           return significant;
+                         });
+}
+
+Status CheckCoefficients(const std::vector<const WaveletLayout *> &layouts,
+                         const std::vector<const std::vector<double> *> &coefficients,
+                         const std::vector<TarpPlan> &plans, const char *what) {
+  HF_RETURN_IF_ERROR(CheckLayouts(layouts, plans, what));
+  if (coefficients.size() != plans.size())
+    return InvalidArgument(std::string(what) + ": one coefficient array per plan needed");
+  for (size_t i = 0; i < plans.size(); ++i) {
+    if (coefficients[i] == nullptr || coefficients[i]->size() != Cells(*layouts[i]))
+      return InvalidArgument(std::string(what) + ": coefficients do not match the layout");
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
     const std::vector<const WaveletLayout *> &layouts,
     const std::vector<const std::vector<double> *> &coefficients,
     const std::vector<TarpPlan> &plans, int min_exponent) {
-  HF_RETURN_IF_ERROR(CheckLayouts(layouts, plans, "EncodeInterleavedTarp"));
-  if (coefficients.size() != plans.size())
-    return InvalidArgument("EncodeInterleavedTarp: one coefficient array per plan needed");
-  for (size_t i = 0; i < plans.size(); ++i) {
-    if (coefficients[i] == nullptr || coefficients[i]->size() != Cells(*layouts[i]))
-      return InvalidArgument("EncodeInterleavedTarp: coefficients do not match the layout");
-  }
+  HF_RETURN_IF_ERROR(CheckCoefficients(layouts, coefficients, plans, "EncodeInterleavedTarp"));
   HF_ASSIGN_OR_RETURN(const std::vector<TarpUnit> order, InterleavedTarpOrder(plans, min_exponent));
-  // The symbols of EncodeTarp (tarp_encoder.cc), unit by unit, found by the decoder's scan:
-  // the same positions and probabilities, without the work no symbol reads (the rate search
-  // encodes this stream several times per cut).
   std::vector<PatchDecoder> scans = MakeDecoders(layouts, plans, 1, nullptr, true);
   PassScratch scratch(layouts, plans);
   ArithmeticEncoder encoder;
   for (const TarpUnit &unit : order) {
-    const WaveletLayout &layout = *layouts[unit.patch];
-    const double *c = coefficients[unit.patch]->data();
-    PatchDecoder &d = scans[unit.patch];
-    tarp_internal::CodingState &state = d.state;
-    tarp_internal::SignificanceContexts &contexts = *d.contexts;
-    const tarp_internal::PassInfo info =
-        tarp_internal::PassAt(unit.pass, plans[unit.patch].max_exponent);
-    const double threshold = std::ldexp(1.0, info.exponent);
-    if (info.refinement) {
-      double *reconstruction = state.reconstruction.data();
-      const double half = 0.5 * threshold;
-      for (const uint32_t index : d.refine) {
-        const double magnitude = std::fabs(reconstruction[index]);
-        const bool up = std::fabs(c[index]) >= magnitude;
-        encoder.EncodeBit(up, kProbabilityHalf);  // a raw bit
-        const double refined = up ? magnitude + half : magnitude - half;
-        reconstruction[index] = reconstruction[index] < 0 ? -refined : refined;
+    ScanUnit(*layouts[unit.patch], coefficients[unit.patch]->data(),
+             tarp_internal::PassAt(unit.pass, plans[unit.patch].max_exponent),
+             &scans[unit.patch], &scratch,
+             [&](bool bit, uint32_t probability, bool) { encoder.EncodeBit(bit, probability); });
+  }
+  return encoder.Finish();
+}
+
+// One patch's kept symbols, pass by pass. Every symbol's bit
+// is kept (one bit each), and the probability of the significance decisions (two bytes): the
+// raw bits' places follow from the decisions (a sign after each one, every bit of a
+// refinement pass), so that dragon's 2.6 M symbols at 2 bpp take 5.6 MB, not 10.5.
+struct TarpSymbolCache::PatchSymbols {
+  int max_exponent = 0;
+  int passes = 0;  // scanned so far
+  struct PassEnd {
+    uint32_t bits = 0;
+    uint32_t decisions = 0;
+  };
+  std::vector<PassEnd> pass_end;  // per scanned pass: its end in `bits` and `probabilities`
+  std::vector<uint64_t> bits;
+  uint32_t bit_count = 0;
+  std::vector<uint16_t> probabilities;
+
+  void Add(bool bit, uint32_t probability, bool raw) {
+    if ((bit_count & 63u) == 0) bits.push_back(0);
+    if (bit) bits.back() |= uint64_t{1} << (bit_count & 63u);
+    ++bit_count;
+    if (!raw) probabilities.push_back(static_cast<uint16_t>(ClampProbability(probability)));
+  }
+  bool Bit(uint32_t k) const { return (bits[k >> 6] >> (k & 63u)) & 1u; }
+};
+
+TarpSymbolCache::TarpSymbolCache() = default;
+TarpSymbolCache::~TarpSymbolCache() = default;
+TarpSymbolCache::TarpSymbolCache(const TarpSymbolCache &) {}
+TarpSymbolCache &TarpSymbolCache::operator=(const TarpSymbolCache &other) {
+  if (this != &other) Clear();
+  return *this;
+}
+TarpSymbolCache::TarpSymbolCache(TarpSymbolCache &&other) noexcept
+    : patches_(std::move(other.patches_)) {}
+TarpSymbolCache &TarpSymbolCache::operator=(TarpSymbolCache &&other) noexcept {
+  if (this != &other) patches_ = std::move(other.patches_);
+  return *this;
+}
+
+void TarpSymbolCache::Clear() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  patches_.clear();
+}
+
+size_t TarpSymbolCache::symbols() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  size_t total = 0;
+  for (const std::unique_ptr<PatchSymbols> &p : patches_)
+    if (p != nullptr) total += p->bit_count;
+  return total;
+}
+
+StatusOr<std::vector<uint8_t>> TarpSymbolCache::Encode(
+    const std::vector<const WaveletLayout *> &layouts,
+    const std::vector<const std::vector<double> *> &coefficients,
+    const std::vector<TarpPlan> &plans, int min_exponent, int threads) {
+  HF_RETURN_IF_ERROR(CheckCoefficients(layouts, coefficients, plans, "TarpSymbolCache"));
+  HF_ASSIGN_OR_RETURN(const std::vector<TarpUnit> order, InterleavedTarpOrder(plans, min_exponent));
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (patches_.size() != plans.size()) {
+    patches_.clear();
+    patches_.resize(plans.size());
+  }
+  // The patches that need passes not scanned yet (or a scan from the start: another e_max).
+  std::vector<size_t> extend;
+  for (size_t i = 0; i < plans.size(); ++i) {
+    if (plans[i].passes <= 0) continue;
+    std::unique_ptr<PatchSymbols> &p = patches_[i];
+    if (p != nullptr && p->max_exponent != plans[i].max_exponent) p.reset();
+    if (p == nullptr || p->passes < plans[i].passes) extend.push_back(i);
+  }
+  ParallelForRange(extend.size(), threads, 1, [&](size_t begin, size_t end) {
+    std::unique_ptr<PassScratch> scratch;
+    for (size_t k = begin; k < end; ++k) {
+      const size_t i = extend[k];
+      std::unique_ptr<PatchSymbols> &p = patches_[i];
+      if (p == nullptr) {
+        p = std::make_unique<PatchSymbols>();
+        p->max_exponent = plans[i].max_exponent;
       }
-    } else {
-      const uint8_t *significant_now = state.significant.data();
-      DecodeSignificancePass(layout, &d, &scratch,
-                             [&](size_t index, size_t band, int32_t parent, double probability) {
-                               const bool significant = std::fabs(c[index]) >= threshold;
-                               encoder.EncodeBit(significant,
-                                                 contexts.ProbabilityWithParent(
-                                                     band, parent, probability, significant_now));
-                               contexts.Update(significant);
-                               if (significant) {
-                                 const bool negative = c[index] < 0;
-                                 encoder.EncodeBit(negative, kProbabilityHalf);  // a raw bit
-                                 state.reconstruction[index] = (negative ? -1.5 : 1.5) * threshold;
-                               }
-                               return significant;
-                             });
+      if (scratch == nullptr) scratch = std::make_unique<PassScratch>(layouts, plans);
+      const double *c = coefficients[i]->data();
+      PatchSymbols &symbols = *p;
+      // The scan's state is not kept (9 bytes per grid cell and more): the passes kept are
+      // scanned again, without their symbols, on the few patches a later cut takes further.
+      PatchDecoder scan =
+          std::move(MakeDecoders({layouts[i]}, {plans[i]}, 1, nullptr, true).front());
+      for (int pass = 0; pass < symbols.passes; ++pass) {
+        ScanUnit(*layouts[i], c, tarp_internal::PassAt(pass, symbols.max_exponent), &scan,
+                 scratch.get(), [](bool, uint32_t, bool) {});
+      }
+      for (; symbols.passes < plans[i].passes; ++symbols.passes) {
+        ScanUnit(*layouts[i], c, tarp_internal::PassAt(symbols.passes, symbols.max_exponent),
+                 &scan, scratch.get(),
+                 [&](bool bit, uint32_t probability, bool raw) { symbols.Add(bit, probability, raw); });
+        symbols.pass_end.push_back(
+            {symbols.bit_count, static_cast<uint32_t>(symbols.probabilities.size())});
+      }
+      // Kept for many cuts: no slack from the vectors' growth.
+      symbols.bits.shrink_to_fit();
+      symbols.probabilities.shrink_to_fit();
+    }
+  });
+  ArithmeticEncoder encoder;
+  for (const TarpUnit &unit : order) {
+    const PatchSymbols &p = *patches_[unit.patch];
+    const PatchSymbols::PassEnd begin =
+        unit.pass == 0 ? PatchSymbols::PassEnd{} : p.pass_end[unit.pass - 1];
+    const uint32_t end = p.pass_end[unit.pass].bits;
+    if (tarp_internal::PassAt(unit.pass, p.max_exponent).refinement) {
+      for (uint32_t k = begin.bits; k < end; ++k) encoder.EncodeBit(p.Bit(k), kProbabilityHalf);
+      continue;
+    }
+    const uint16_t *probability = p.probabilities.data() + begin.decisions;
+    for (uint32_t k = begin.bits; k < end;) {
+      const bool significant = p.Bit(k++);
+      encoder.EncodeBit(significant, *probability++);
+      if (significant) encoder.EncodeBit(p.Bit(k++), kProbabilityHalf);  // its sign
     }
   }
   return encoder.Finish();
+}
+
+void TarpReconstruction(const WaveletLayout &layout, const std::vector<double> &coefficients,
+                        const TarpPlan &plan, std::vector<double> *out) {
+  const size_t cells = Cells(layout);
+  out->assign(cells, 0.0);
+  if (plan.passes <= 0 || coefficients.size() != cells) return;
+  const int top = plan.max_exponent;
+  // Significance pass of plane top - k: pass 2k - 1 (pass 0 for k = 0); its refinement pass:
+  // 2k.
+  const int lowest_significance = top - plan.passes / 2;
+  const int lowest_refinement = top - (plan.passes - 1) / 2;
+  const uint8_t *coded = layout.coefficient_mask.data();
+  double *r = out->data();
+  for (size_t i = 0; i < cells; ++i) {
+    if (!coded[i]) continue;
+    const double magnitude = std::fabs(coefficients[i]);
+    int e = top;
+    while (e >= lowest_significance && !(magnitude >= std::ldexp(1.0, e))) --e;
+    if (e < lowest_significance) continue;  // not significant within the passes
+    const bool negative = coefficients[i] < 0;
+    double value = (negative ? -1.5 : 1.5) * std::ldexp(1.0, e);
+    for (int plane = e - 1; plane >= lowest_refinement; --plane) {
+      const double current = std::fabs(value);
+      const double half = 0.5 * std::ldexp(1.0, plane);
+      const double refined = magnitude >= current ? current + half : current - half;
+      value = value < 0 ? -refined : refined;
+    }
+    r[i] = value;
+  }
 }
 
 StatusOr<InterleavedTarpDecoding> DecodeInterleavedTarp(

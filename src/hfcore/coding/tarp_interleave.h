@@ -18,6 +18,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include "hfcore/coding/wavelet.h"
@@ -53,12 +55,49 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
     const std::vector<const std::vector<double> *> &coefficients,
     const std::vector<TarpPlan> &plans, int min_exponent);
 
+// EncodeInterleavedTarp for many plans of the same patches (the rate search's cuts: dragon at
+// 2 bpp encodes 24 streams of 6 fields): the symbols of each patch's passes (decision and
+// probability) are found once, patches on up to `threads` threads, and kept for as many passes
+// as a plan asked so far, 4 bytes each; an encode then only runs the arithmetic coder over
+// them in stream order. The bytes are EncodeInterleavedTarp's. The caller passes the same
+// layouts and coefficients every time (a patch's kept symbols are dropped only if its e_max
+// changes); a copy starts empty, as the copied field may change its streams.
+class TarpSymbolCache {
+ public:
+  TarpSymbolCache();
+  ~TarpSymbolCache();
+  TarpSymbolCache(const TarpSymbolCache &);
+  TarpSymbolCache &operator=(const TarpSymbolCache &);
+  TarpSymbolCache(TarpSymbolCache &&) noexcept;
+  TarpSymbolCache &operator=(TarpSymbolCache &&) noexcept;
+
+  StatusOr<std::vector<uint8_t>> Encode(const std::vector<const WaveletLayout *> &layouts,
+                                        const std::vector<const std::vector<double> *> &coefficients,
+                                        const std::vector<TarpPlan> &plans, int min_exponent,
+                                        int threads);
+  void Clear();
+  size_t symbols() const;  // kept, over all patches
+
+ private:
+  struct PatchSymbols;
+  mutable std::mutex mutex_;
+  std::vector<std::unique_ptr<PatchSymbols>> patches_;
+};
+
 struct InterleavedTarpDecoding {
   std::vector<std::vector<double>> coefficients;  // per patch: W x H, 0 where not coded
   std::vector<int> passes;                        // decoded per patch (<= plans[i].passes)
   size_t units_planned = 0;
   size_t units_decoded = 0;
 };
+
+// What DecodeInterleavedTarp reconstructs of one patch from a whole stream (every planned
+// unit present): coefficients of `layout` after the first plan.passes passes, computed from
+// the coefficients coded (EncodeTarp's), each on its own without the arithmetic decoding:
+// 1.5 * 2^e at the plane e where it became significant, then its refinements, in the
+// decoder's floating-point sequence. Into *out (resized; 0 where not coded).
+void TarpReconstruction(const WaveletLayout &layout, const std::vector<double> &coefficients,
+                        const TarpPlan &plan, std::vector<double> *out);
 
 // Decodes the stream of `declared` bytes of which the first `present` are in `data`. With
 // present >= declared every unit is decoded (zeros are read past `declared`). Otherwise units
