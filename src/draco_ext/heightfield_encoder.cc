@@ -1438,7 +1438,8 @@ draco::StatusOr<std::shared_ptr<const ReferenceSurface>> MakeReferenceSurface(
     // Coincident vertices get one label: the one the k-d tree returns for their position.
     std::vector<uint32_t> label(vertices.size());
     const hf::KdTree3 tree(vertices);
-    for (size_t i = 0; i < vertices.size(); ++i) label[i] = tree.Nearest(vertices[i]).index;
+    hf::ParallelFor(vertices.size(), threads,
+                    [&](size_t i) { label[i] = tree.Nearest(vertices[i]).index; });
     std::vector<uint64_t> edges;
     edges.reserve(3 * faces.size());
     for (const hf::MeshFace &f : faces) {
@@ -1450,7 +1451,7 @@ draco::StatusOr<std::shared_ptr<const ReferenceSurface>> MakeReferenceSurface(
         edges.push_back((uint64_t{a} << 32) | b);
       }
     }
-    std::sort(edges.begin(), edges.end());
+    hf::ParallelSort(&edges, threads, std::less<uint64_t>());
     size_t distinct = 0, single = 0;
     for (size_t i = 0; i < edges.size();) {
       size_t j = i;

@@ -104,6 +104,7 @@ struct MlsSurface::Scratch {
   std::vector<Neighbour> neighbours;
   std::vector<Neighbour> spacing_neighbours;
   std::vector<double> weights;
+  std::vector<Vec3> offsets;  // a fit's (neighbour - origin) / h, for its two sums
   // Candidates of the last k-d tree query of the current Project() call (see GatherNeighbours).
   std::vector<Neighbour> candidates;
   Vec3 candidate_centre = Vec3::Zero();
@@ -431,10 +432,12 @@ bool MlsSurface::FitAt(const Vec3 &centre, LocalFit *fit, Neighbour *nearest) co
   // Only the lower triangles of this matrix and of the normal matrix below are summed: the
   // solvers read no more.
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  std::vector<Vec3> &offsets = scratch.offsets;
+  offsets.resize(nb.size());
   for (size_t j = 0; j < nb.size(); ++j) {
     if (w[j] == 0.0) continue;
-    const Vec3 d = (points_[nb[j].index] - origin) / h;
-    AddWeightedOuterLower(w[j], d, &cov);
+    offsets[j] = (points_[nb[j].index] - origin) / h;
+    AddWeightedOuterLower(w[j], offsets[j], &cov);
   }
   cov /= weight_sum;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
@@ -456,7 +459,7 @@ bool MlsSurface::FitAt(const Vec3 &centre, LocalFit *fit, Neighbour *nearest) co
   Vec6 rhs = Vec6::Zero();
   for (size_t j = 0; j < nb.size(); ++j) {
     if (w[j] == 0.0) continue;
-    const Vec3 d = (points_[nb[j].index] - origin) / h;
+    const Vec3 &d = offsets[j];
     const double u = d.dot(e1), v = d.dot(e2), z = d.dot(n);
     Vec6 phi;
     phi[0] = 1.0, phi[1] = u, phi[2] = v, phi[3] = u * u, phi[4] = u * v, phi[5] = v * v;
