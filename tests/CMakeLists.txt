@@ -24,6 +24,7 @@ function(hfdraco_add_test name)
 endfunction()
 
 hfdraco_add_test(test_neighbours test_neighbours.cc)
+hfdraco_add_test(test_parallel test_parallel.cc)
 hfdraco_add_test(test_syntax test_syntax.cc)
 # Coding stages: arithmetic coder, masks, wavelet, tarp, rate allocation.
 hfdraco_add_test(test_arithmetic_coder test_arithmetic_coder.cc)

@@ -150,57 +150,36 @@ TEST(InterleavedTarp, EveryPrefixDecodesExactlyToFewerPasses) {
   EXPECT_GE(most.value().units_decoded + 8, most.value().units_planned);
 }
 
-TEST(InterleavedTarp, KeptSymbolsGiveTheSameBytesAsAFreshEncode) {
-  // The rate search encodes the same patches at many cuts from kept symbols; each cut's bytes
-  // must be a fresh EncodeInterleavedTarp's, whether its passes grow, shrink or start again
-  // with another e_max, on any number of threads.
+TEST(InterleavedTarp, TheSameBytesOnAnyNumberOfThreads) {
+  // With threads, each bit plane's symbols are found with the patches side by side and coded
+  // in order afterwards: the stream must be the one-thread stream at every pass count.
   for (hf::WaveletMode mode : {hf::WaveletMode::kShapeAdaptive, hf::WaveletMode::kZeroPadding}) {
     const Patches p = MakePatches(mode);
-    for (int threads : {1, 3}) {
-      SCOPED_TRACE(threads);
-      hf::TarpSymbolCache cache;
-      std::mt19937 rng(11 + threads);
-      for (int cut = 0; cut < 12; ++cut) {
-        SCOPED_TRACE(cut);
-        std::vector<hf::TarpPlan> plans;
-        for (size_t i = 0; i < p.encodings.size(); ++i) {
-          const hf::TarpEncoding &e = p.encodings[i];
-          int passes = cut == 11 ? e.num_passes : static_cast<int>(rng() % (e.num_passes + 1));
-          int max_exponent = e.max_exponent;
-          // Cut 7: patch 1 with a higher e_max (one more, empty, top plane).
-          if (cut == 7 && i == 1) {
-            ++max_exponent;
-            passes = std::min(passes + 2, e.num_passes + 2);
-          }
-          plans.push_back({max_exponent, passes});
-        }
-        const auto fresh = hf::EncodeInterleavedTarp(p.LayoutPointers(), p.CoefficientPointers(),
-                                                     plans, Patches::kMinExponent);
-        ASSERT_TRUE(fresh.ok()) << fresh.status().message();
-        const auto kept = cache.Encode(p.LayoutPointers(), p.CoefficientPointers(), plans,
-                                       Patches::kMinExponent, threads);
-        ASSERT_TRUE(kept.ok()) << kept.status().message();
-        EXPECT_EQ(kept.value(), fresh.value());
+    std::mt19937 rng(11);
+    for (int cut = 0; cut < 10; ++cut) {
+      SCOPED_TRACE(cut);
+      std::vector<hf::TarpPlan> plans;
+      for (const hf::TarpEncoding &e : p.encodings) {
+        const int passes = cut == 9 ? e.num_passes : static_cast<int>(rng() % (e.num_passes + 1));
+        plans.push_back({e.max_exponent, passes});
       }
-      EXPECT_GT(cache.symbols(), 0u);
-      // A copy starts empty (the copied field may change its streams); Clear empties.
-      const hf::TarpSymbolCache copy = cache;
-      EXPECT_EQ(copy.symbols(), 0u);
-      cache.Clear();
-      EXPECT_EQ(cache.symbols(), 0u);
+      const auto one = hf::EncodeInterleavedTarp(p.LayoutPointers(), p.CoefficientPointers(),
+                                                 plans, Patches::kMinExponent, 1);
+      ASSERT_TRUE(one.ok()) << one.status().message();
+      for (int threads : {2, 3, 0}) {
+        const auto many = hf::EncodeInterleavedTarp(p.LayoutPointers(), p.CoefficientPointers(),
+                                                    plans, Patches::kMinExponent, threads);
+        ASSERT_TRUE(many.ok()) << many.status().message();
+        EXPECT_EQ(many.value(), one.value()) << threads << " threads";
+      }
     }
   }
-  // Bad arguments are refused as EncodeInterleavedTarp refuses them.
+  // Bad arguments are refused on threads as on one.
   const Patches p = MakePatches(hf::WaveletMode::kShapeAdaptive);
-  hf::TarpSymbolCache cache;
   std::vector<hf::TarpPlan> plans;
   for (const hf::TarpEncoding &e : p.encodings) plans.push_back({e.max_exponent, e.num_passes + 1});
-  EXPECT_FALSE(cache.Encode(p.LayoutPointers(), p.CoefficientPointers(), plans,
-                            Patches::kMinExponent, 1)
-                   .ok());
-  plans.pop_back();
-  EXPECT_FALSE(cache.Encode(p.LayoutPointers(), p.CoefficientPointers(), plans,
-                            Patches::kMinExponent, 1)
+  EXPECT_FALSE(hf::EncodeInterleavedTarp(p.LayoutPointers(), p.CoefficientPointers(), plans,
+                                         Patches::kMinExponent, 2)
                    .ok());
 }
 

@@ -280,8 +280,7 @@ TEST(RateAllocation, OverheadHintLandsTheCutWithinTheTolerance) {
 TEST(RateAllocation, TheEncodersReconstructionOfACutIsTheDecodersPoints) {
   // The encoder takes a cut's points from the coefficients its passes give
   // (ReconstructPositionSection) instead of decoding the section: at every cut, and after
-  // the wavelet levels changed per patch, they must be the decoder's to the bit, and the
-  // kept symbols must give the same section as the field's copy (which starts without).
+  // the wavelet levels changed per patch, they must be the decoder's to the bit.
   const hftest::SampledSurface torus = hftest::SampleTorus(1.0, 0.35, 0.02);
   hf::CodecOptions options;
   options.geometry.partition.split_angle_degrees = 20.0;
@@ -298,8 +297,6 @@ TEST(RateAllocation, TheEncodersReconstructionOfACutIsTheDecodersPoints) {
     for (const double bytes : {0.0, 800.0, 3000.0, 6000.0, 1e9}) {
       SCOPED_TRACE(bytes);
       const hf::PositionSection s = CutToBytes(*p, bytes, -1.0);
-      const hf::PreparedHeightField copy = *p;
-      EXPECT_EQ(CutToBytes(copy, bytes, -1.0).bytes, s.bytes);
       size_t consumed = 0;
       auto decoding = hf::ParseGeometrySection(p->geometry_section.data(),
                                                p->geometry_section.size(), &consumed, 2);

@@ -803,14 +803,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
         {p, hf::FindUncoveredPoints(points, p->patches, resampled, patch_of_point, options.threads)});
     return uncovered_memos.back().uncovered;
   };
-  // Each field keeps the symbols of its streams while it is cut (TarpSymbolCache): about 2 bytes
-  // per symbol (dragon at 2 bpp: 5.6 MB), let go when another field or the caller takes over.
-  struct ReleaseSymbols {
-    const hf::PreparedHeightField *const &field;
-    ~ReleaseSymbols() { field->stream_symbols.Clear(); }
-  } release_symbols{prepared};
   auto use_patches = [&](const hf::PreparedHeightField *p) -> draco::Status {
-    if (p != prepared) prepared->stream_symbols.Clear();
     prepared = p;
     auto geometry_or = hf::ParseGeometrySection(p->geometry_section.data(),
                                                 p->geometry_section.size(), &consumed,
@@ -1451,7 +1444,7 @@ draco::StatusOr<std::shared_ptr<const ReferenceSurface>> MakeReferenceSurface(
         edges.push_back((uint64_t{a} << 32) | b);
       }
     }
-    hf::ParallelSort(&edges, threads, std::less<uint64_t>());
+    std::sort(edges.begin(), edges.end());
     size_t distinct = 0, single = 0;
     for (size_t i = 0; i < edges.size();) {
       size_t j = i;

@@ -194,7 +194,8 @@ Status DecodeHeights(GeometrySection *geometry, const uint8_t *data, size_t size
                                             data + header_bytes, present, declared, budget,
                                             threads, &buffers));
   HF_RETURN_IF_ERROR(
-      HeightsFromCoefficients(geometry, &decoded.coefficients, decoded.passes, threads, first_point));
+      HeightsFromCoefficients(geometry, &decoded.coefficients, decoded.passes, threads,
+                              first_point));
   if (info != nullptr) {
     info->truncated = present < declared;
     info->units_planned = decoded.units_planned;

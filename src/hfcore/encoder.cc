@@ -302,7 +302,8 @@ StatusOr<PreparedHeightField> ChooseWaveletLevels(const PreparedHeightField &pre
   std::vector<WaveletLayout> layouts(n);
   std::vector<std::vector<double>> coefficients(n);
   std::vector<TarpEncoding> encodings(n);
-  ParallelForLargestFirst(n, threads, [&](size_t i) { return PatchCells(prepared, i); }, [&](size_t i) {
+  const auto cells = [&](size_t i) { return PatchCells(prepared, i); };
+  ParallelForLargestFirst(n, threads, cells, [&](size_t i) {
     const Patch &p = prepared.patches.patches[i];
     const int effective = EffectiveWaveletLevels(p.frame.width, p.frame.height, max_levels);
     const double base = cost(prepared.encodings[i]) + level_bits(0);
@@ -423,7 +424,6 @@ StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
 }
 
 void ReleaseTransforms(PreparedHeightField *prepared) {
-  prepared->stream_symbols.Clear();
   std::vector<WaveletLayout>().swap(prepared->layouts);
   std::vector<std::vector<double>>().swap(prepared->coefficients);
 }
@@ -470,9 +470,8 @@ StatusOr<PositionSection> AssemblePositionSection(const PreparedHeightField &pre
     plans[i] = {e.max_exponent, point.passes};
   }
   HF_ASSIGN_OR_RETURN(std::vector<uint8_t> stream,
-                      prepared.stream_symbols.Encode(layouts, coefficients, plans,
-                                                     prepared.stream.height_min_exponent,
-                                                     prepared.threads));
+                      EncodeInterleavedTarp(layouts, coefficients, plans,
+                                            prepared.stream.height_min_exponent, prepared.threads));
   // The decoder's cap on cell passes per byte (syntax.h); zeros past the end are implied.
   const uint64_t min_bytes =
       MinPositionStreamBytes(TarpCellPasses(layouts, plans), prepared.mask_bits / 8);

@@ -14,7 +14,6 @@
 
 #include "hfcore/coding/syntax.h"
 #include "hfcore/coding/tarp_encoder.h"
-#include "hfcore/coding/tarp_interleave.h"
 #include "hfcore/coding/wavelet.h"
 #include "hfcore/decoder.h"
 #include "hfcore/geometry/height_field_builder.h"
@@ -56,10 +55,7 @@ struct PreparedHeightField {
   size_t resampled_points = 0;
   double bbox_diagonal = 0;
   double wavelet_seconds = 0, tarp_seconds = 0, mask_seconds = 0, precompensation_seconds = 0;
-  int threads = 0;  // the options' (<= 0: all cores), for the stream encodes below
-  // AssemblePositionSection's symbols, kept for the next cut of the same field; a copy of the
-  // field starts without (TarpSymbolCache), ReleaseTransforms drops them.
-  mutable TarpSymbolCache stream_symbols;
+  int threads = 0;  // the options' (<= 0: all cores), for the stream encodes of its cuts
 };
 
 StatusOr<PreparedHeightField> PrepareHeightField(const PointList &points,
@@ -125,7 +121,7 @@ StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
                                             const RateTarget &target);
 
 // Writes the position header and the interleaved stream (tarp_interleave.h) of the given
-// pass counts (point indices into each patch's TarpEncoding::points).
+// pass counts (point indices into each patch's TarpEncoding::points), on the field's threads.
 StatusOr<PositionSection> AssemblePositionSection(const PreparedHeightField &prepared,
                                                   const std::vector<size_t> &chosen_points);
 

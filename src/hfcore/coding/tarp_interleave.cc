@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include "hfcore/coding/arithmetic_decoder.h"
@@ -368,140 +367,57 @@ Status CheckCoefficients(const std::vector<const WaveletLayout *> &layouts,
 StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
     const std::vector<const WaveletLayout *> &layouts,
     const std::vector<const std::vector<double> *> &coefficients,
-    const std::vector<TarpPlan> &plans, int min_exponent) {
+    const std::vector<TarpPlan> &plans, int min_exponent, int threads) {
   HF_RETURN_IF_ERROR(CheckCoefficients(layouts, coefficients, plans, "EncodeInterleavedTarp"));
   HF_ASSIGN_OR_RETURN(const std::vector<TarpUnit> order, InterleavedTarpOrder(plans, min_exponent));
-  std::vector<PatchDecoder> scans = MakeDecoders(layouts, plans, 1, nullptr, true);
-  PassScratch scratch(layouts, plans);
-  ArithmeticEncoder encoder;
-  for (const TarpUnit &unit : order) {
-    ScanUnit(*layouts[unit.patch], coefficients[unit.patch]->data(),
-             tarp_internal::PassAt(unit.pass, plans[unit.patch].max_exponent),
-             &scans[unit.patch], &scratch,
-             [&](bool bit, uint32_t probability, bool) { encoder.EncodeBit(bit, probability); });
-  }
-  return encoder.Finish();
-}
-
-// One patch's kept symbols, pass by pass. Every symbol's bit
-// is kept (one bit each), and the probability of the significance decisions (two bytes): the
-// raw bits' places follow from the decisions (a sign after each one, every bit of a
-// refinement pass), so that dragon's 2.6 M symbols at 2 bpp take 5.6 MB, not 10.5.
-struct TarpSymbolCache::PatchSymbols {
-  int max_exponent = 0;
-  int passes = 0;  // scanned so far
-  struct PassEnd {
-    uint32_t bits = 0;
-    uint32_t decisions = 0;
+  std::vector<PatchDecoder> scans = MakeDecoders(layouts, plans, threads, nullptr, true);
+  auto info_of = [&](const TarpUnit &unit) {
+    return tarp_internal::PassAt(unit.pass, plans[unit.patch].max_exponent);
   };
-  std::vector<PassEnd> pass_end;  // per scanned pass: its end in `bits` and `probabilities`
-  std::vector<uint64_t> bits;
-  uint32_t bit_count = 0;
-  std::vector<uint16_t> probabilities;
-
-  void Add(bool bit, uint32_t probability, bool raw) {
-    if ((bit_count & 63u) == 0) bits.push_back(0);
-    if (bit) bits.back() |= uint64_t{1} << (bit_count & 63u);
-    ++bit_count;
-    if (!raw) probabilities.push_back(static_cast<uint16_t>(ClampProbability(probability)));
-  }
-  bool Bit(uint32_t k) const { return (bits[k >> 6] >> (k & 63u)) & 1u; }
-};
-
-TarpSymbolCache::TarpSymbolCache() = default;
-TarpSymbolCache::~TarpSymbolCache() = default;
-TarpSymbolCache::TarpSymbolCache(const TarpSymbolCache &) {}
-TarpSymbolCache &TarpSymbolCache::operator=(const TarpSymbolCache &other) {
-  if (this != &other) Clear();
-  return *this;
-}
-TarpSymbolCache::TarpSymbolCache(TarpSymbolCache &&other) noexcept
-    : patches_(std::move(other.patches_)) {}
-TarpSymbolCache &TarpSymbolCache::operator=(TarpSymbolCache &&other) noexcept {
-  if (this != &other) patches_ = std::move(other.patches_);
-  return *this;
-}
-
-void TarpSymbolCache::Clear() {
-  std::lock_guard<std::mutex> lock(mutex_);
-  patches_.clear();
-}
-
-size_t TarpSymbolCache::symbols() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  size_t total = 0;
-  for (const std::unique_ptr<PatchSymbols> &p : patches_)
-    if (p != nullptr) total += p->bit_count;
-  return total;
-}
-
-StatusOr<std::vector<uint8_t>> TarpSymbolCache::Encode(
-    const std::vector<const WaveletLayout *> &layouts,
-    const std::vector<const std::vector<double> *> &coefficients,
-    const std::vector<TarpPlan> &plans, int min_exponent, int threads) {
-  HF_RETURN_IF_ERROR(CheckCoefficients(layouts, coefficients, plans, "TarpSymbolCache"));
-  HF_ASSIGN_OR_RETURN(const std::vector<TarpUnit> order, InterleavedTarpOrder(plans, min_exponent));
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (patches_.size() != plans.size()) {
-    patches_.clear();
-    patches_.resize(plans.size());
-  }
-  // The patches that need passes not scanned yet (or a scan from the start: another e_max).
-  std::vector<size_t> extend;
-  for (size_t i = 0; i < plans.size(); ++i) {
-    if (plans[i].passes <= 0) continue;
-    std::unique_ptr<PatchSymbols> &p = patches_[i];
-    if (p != nullptr && p->max_exponent != plans[i].max_exponent) p.reset();
-    if (p == nullptr || p->passes < plans[i].passes) extend.push_back(i);
-  }
-  ParallelForRange(extend.size(), threads, 1, [&](size_t begin, size_t end) {
-    std::unique_ptr<PassScratch> scratch;
-    for (size_t k = begin; k < end; ++k) {
-      const size_t i = extend[k];
-      std::unique_ptr<PatchSymbols> &p = patches_[i];
-      if (p == nullptr) {
-        p = std::make_unique<PatchSymbols>();
-        p->max_exponent = plans[i].max_exponent;
-      }
-      if (scratch == nullptr) scratch = std::make_unique<PassScratch>(layouts, plans);
-      const double *c = coefficients[i]->data();
-      PatchSymbols &symbols = *p;
-      // The scan's state is not kept (9 bytes per grid cell and more): the passes kept are
-      // scanned again, without their symbols, on the few patches a later cut takes further.
-      PatchDecoder scan =
-          std::move(MakeDecoders({layouts[i]}, {plans[i]}, 1, nullptr, true).front());
-      for (int pass = 0; pass < symbols.passes; ++pass) {
-        ScanUnit(*layouts[i], c, tarp_internal::PassAt(pass, symbols.max_exponent), &scan,
-                 scratch.get(), [](bool, uint32_t, bool) {});
-      }
-      for (; symbols.passes < plans[i].passes; ++symbols.passes) {
-        ScanUnit(*layouts[i], c, tarp_internal::PassAt(symbols.passes, symbols.max_exponent),
-                 &scan, scratch.get(),
-                 [&](bool bit, uint32_t probability, bool raw) { symbols.Add(bit, probability, raw); });
-        symbols.pass_end.push_back(
-            {symbols.bit_count, static_cast<uint32_t>(symbols.probabilities.size())});
-      }
-      // Kept for many cuts: no slack from the vectors' growth.
-      symbols.bits.shrink_to_fit();
-      symbols.probabilities.shrink_to_fit();
-    }
-  });
   ArithmeticEncoder encoder;
-  for (const TarpUnit &unit : order) {
-    const PatchSymbols &p = *patches_[unit.patch];
-    const PatchSymbols::PassEnd begin =
-        unit.pass == 0 ? PatchSymbols::PassEnd{} : p.pass_end[unit.pass - 1];
-    const uint32_t end = p.pass_end[unit.pass].bits;
-    if (tarp_internal::PassAt(unit.pass, p.max_exponent).refinement) {
-      for (uint32_t k = begin.bits; k < end; ++k) encoder.EncodeBit(p.Bit(k), kProbabilityHalf);
-      continue;
+  if (ResolveThreadCount(threads) <= 1) {
+    PassScratch scratch(layouts, plans);
+    for (const TarpUnit &unit : order) {
+      ScanUnit(*layouts[unit.patch], coefficients[unit.patch]->data(), info_of(unit),
+               &scans[unit.patch], &scratch,
+               [&](bool bit, uint32_t probability, bool) { encoder.EncodeBit(bit, probability); });
     }
-    const uint16_t *probability = p.probabilities.data() + begin.decisions;
-    for (uint32_t k = begin.bits; k < end;) {
-      const bool significant = p.Bit(k++);
-      encoder.EncodeBit(significant, *probability++);
-      if (significant) encoder.EncodeBit(p.Bit(k++), kProbabilityHalf);  // its sign
+    return encoder.Finish();
+  }
+  // A bit plane at a time: its units' symbols (probability << 1 | bit) are found with the
+  // patches side by side, each unit after its patch's earlier ones (the plane's significance
+  // passes, then its refinement passes), and then coded in stream order, the one serial part.
+  // Only a plane's symbols are held, not the stream's (2.6 M for dragon at 2 bpp: 10 MB).
+  std::vector<std::vector<uint32_t>> symbols;
+  for (size_t group = 0; group < order.size();) {
+    const int exponent = info_of(order[group]).exponent;
+    size_t end = group;
+    while (end < order.size() && info_of(order[end]).exponent == exponent) ++end;
+    size_t significance_end = group;
+    while (significance_end < end && !info_of(order[significance_end]).refinement)
+      ++significance_end;
+    symbols.resize(end - group);
+    auto scan_units = [&](size_t first, size_t last) {
+      ParallelForLargestFirst(
+          last - first, threads,
+          [&](size_t k) { return Cells(*layouts[order[first + k].patch]); },
+          [&](size_t k) {
+            const TarpUnit &unit = order[first + k];
+            std::vector<uint32_t> &out = symbols[first + k - group];
+            out.clear();
+            PassScratch scratch({layouts[unit.patch]}, {plans[unit.patch]});
+            ScanUnit(*layouts[unit.patch], coefficients[unit.patch]->data(), info_of(unit),
+                     &scans[unit.patch], &scratch, [&](bool bit, uint32_t probability, bool) {
+                       out.push_back(ClampProbability(probability) << 1 | (bit ? 1u : 0u));
+                     });
+          });
+    };
+    scan_units(group, significance_end);
+    scan_units(significance_end, end);
+    for (size_t u = group; u < end; ++u) {
+      for (const uint32_t s : symbols[u - group]) encoder.EncodeBit((s & 1u) != 0, s >> 1);
     }
+    group = end;
   }
   return encoder.Finish();
 }

@@ -18,8 +18,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <memory>
-#include <mutex>
 #include <vector>
 
 #include "hfcore/coding/wavelet.h"
@@ -49,40 +47,12 @@ uint64_t TarpCellPasses(const std::vector<const WaveletLayout *> &layouts,
 
 // Codes plans[i].passes passes of patch i, whose W x H Mallat coefficients are
 // coefficients[i] and whose e_max is plans[i].max_exponent (EncodeTarp's, for the same
-// coefficients), into one stream.
+// coefficients), into one stream. With `threads` != 1 (<= 0: all cores) each bit plane's
+// symbols are found with the patches side by side and then coded in order: the same bytes.
 StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
     const std::vector<const WaveletLayout *> &layouts,
     const std::vector<const std::vector<double> *> &coefficients,
-    const std::vector<TarpPlan> &plans, int min_exponent);
-
-// EncodeInterleavedTarp for many plans of the same patches (the rate search's cuts: dragon at
-// 2 bpp encodes 24 streams of 6 fields): the symbols of each patch's passes (decision and
-// probability) are found once, patches on up to `threads` threads, and kept for as many passes
-// as a plan asked so far, 4 bytes each; an encode then only runs the arithmetic coder over
-// them in stream order. The bytes are EncodeInterleavedTarp's. The caller passes the same
-// layouts and coefficients every time (a patch's kept symbols are dropped only if its e_max
-// changes); a copy starts empty, as the copied field may change its streams.
-class TarpSymbolCache {
- public:
-  TarpSymbolCache();
-  ~TarpSymbolCache();
-  TarpSymbolCache(const TarpSymbolCache &);
-  TarpSymbolCache &operator=(const TarpSymbolCache &);
-  TarpSymbolCache(TarpSymbolCache &&) noexcept;
-  TarpSymbolCache &operator=(TarpSymbolCache &&) noexcept;
-
-  StatusOr<std::vector<uint8_t>> Encode(const std::vector<const WaveletLayout *> &layouts,
-                                        const std::vector<const std::vector<double> *> &coefficients,
-                                        const std::vector<TarpPlan> &plans, int min_exponent,
-                                        int threads);
-  void Clear();
-  size_t symbols() const;  // kept, over all patches
-
- private:
-  struct PatchSymbols;
-  mutable std::mutex mutex_;
-  std::vector<std::unique_ptr<PatchSymbols>> patches_;
-};
+    const std::vector<TarpPlan> &plans, int min_exponent, int threads = 1);
 
 struct InterleavedTarpDecoding {
   std::vector<std::vector<double>> coefficients;  // per patch: W x H, 0 where not coded

@@ -105,8 +105,7 @@ Status OrientNormals(const PointList &points, const KnnGraph &graph,
       }
     }
   });
-  // A total order (each pair once): the same sequence on any number of threads.
-  ParallelSort(&edges, options.threads, [](const WeightedEdge &x, const WeightedEdge &y) {
+  std::sort(edges.begin(), edges.end(), [](const WeightedEdge &x, const WeightedEdge &y) {
     if (x.weight != y.weight) return x.weight < y.weight;
     if (x.a != y.a) return x.a < y.a;
     return x.b < y.b;
