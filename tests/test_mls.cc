@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -256,6 +257,28 @@ TEST(MlsRobustness, SpacingOnDemandIsTheSame) {
   EXPECT_FALSE(lazy.Project(Vec3(1, 2, 3.1)).ok);
   EXPECT_EQ(lazy.median_spacing(), 0.0);
   EXPECT_EQ(all.median_spacing(), 0.0);
+}
+
+TEST(MlsRobustness, SpacingsMadeBesideOtherWorkAreTheSame) {
+  // The encoder's analysis makes the surface's tree, then its spacings on a thread of their
+  // own while the neighbour graph's normals are oriented: the same surface as at once.
+  hf::MlsOptions options;
+  options.threads = 2;
+  const PointList sphere = hftest::SampleSphere(1.0, 0.04).points;
+  const MlsSurface whole(sphere, options);
+  MlsSurface split(sphere, options, MlsSurface::TreeOnly{});
+  std::vector<hf::Neighbour> nb;
+  split.tree().Knn(sphere[3], 5, &nb);  // the tree serves before the spacings are made
+  EXPECT_EQ(nb.size(), 5u);
+  std::thread spacings([&split] { split.MakeSpacings(); });
+  spacings.join();
+  for (size_t i = 0; i < sphere.size(); ++i) ASSERT_EQ(whole.spacing(i), split.spacing(i)) << i;
+  EXPECT_EQ(whole.median_spacing(), split.median_spacing());
+  for (const Vec3 &d : RandomDirections(50, 9)) {
+    const MlsProjection a = whole.Project(1.03 * d), b = split.Project(1.03 * d);
+    ASSERT_EQ(a.ok, b.ok);
+    ASSERT_EQ(a.point, b.point);
+  }
 }
 
 // The spacings of a set of several of the constructor's blocks (2^16 points), in an order where

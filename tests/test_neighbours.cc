@@ -55,6 +55,34 @@ TEST(Neighbours, RadiusIsSortedAndComplete) {
   }));
 }
 
+TEST(Neighbours, VisitWithinSeesRadiusPointsAndStopsWhenAsked) {
+  const auto s = hftest::SamplePlane(1.0, 0.05, 0.0);
+  hf::KdTree3 tree(s.points);
+  const hf::Vec3 q(0.5, 0.5, 0.01);
+  std::vector<hf::Neighbour> radius, visited;
+  tree.Radius(q, 0.12, &radius);
+  ASSERT_GT(radius.size(), 10u);
+  EXPECT_TRUE(tree.VisitWithin(q, 0.12, [&](const hf::Neighbour &nb) {
+    visited.push_back(nb);
+    return true;
+  }));
+  auto by_index = [](const hf::Neighbour &a, const hf::Neighbour &b) { return a.index < b.index; };
+  std::sort(radius.begin(), radius.end(), by_index);
+  std::sort(visited.begin(), visited.end(), by_index);
+  ASSERT_EQ(visited.size(), radius.size());
+  for (size_t i = 0; i < radius.size(); ++i) {
+    EXPECT_EQ(visited[i].index, radius[i].index);
+    EXPECT_EQ(visited[i].sq_dist, radius[i].sq_dist);
+  }
+  // The visitor ends the search: no point after the third.
+  size_t seen = 0;
+  EXPECT_FALSE(tree.VisitWithin(q, 0.12, [&](const hf::Neighbour &) { return ++seen < 3; }));
+  EXPECT_EQ(seen, 3u);
+  hf::PointList none;
+  hf::KdTree3 empty(none);
+  EXPECT_TRUE(empty.VisitWithin(q, 1.0, [&](const hf::Neighbour &) { return false; }));
+}
+
 TEST(Neighbours, EmptyTreeAnswersNothing) {
   hf::PointList none;
   hf::KdTree3 tree(none);

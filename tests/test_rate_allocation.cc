@@ -328,4 +328,13 @@ TEST(RateAllocation, TheEncodersReconstructionOfACutIsTheDecodersPoints) {
                                                           full.geometry_section.size(),
                                                           &consumed, 1).value();
   EXPECT_FALSE(hf::ReconstructPositionSection(fewer, other, &geometry, &consumed, 1).ok());
+  // So are coefficients that do not fit their patch's layout (they would come back as zeros).
+  hf::PreparedHeightField short_coefficients = full;
+  short_coefficients.coefficients[0].pop_back();
+  geometry = hf::ParseGeometrySection(full.geometry_section.data(), full.geometry_section.size(),
+                                      &consumed, 1).value();
+  const auto refused =
+      hf::ReconstructPositionSection(short_coefficients, other, &geometry, &consumed, 1);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("do not fit"), std::string::npos);
 }

@@ -502,6 +502,9 @@ StatusOr<PointList> ReconstructPositionSection(const PreparedHeightField &prepar
     // The decoder's layouts, made from the same masks and levels: the same coefficients.
     if (geometry->layouts[i].coefficient_mask != prepared.layouts[i].coefficient_mask)
       return InternalError("ReconstructPositionSection: patch layouts differ");
+    // TarpReconstruction gives zeros for coefficients that do not fit their layout.
+    if (prepared.coefficients[i].size() != prepared.layouts[i].coefficient_mask.size())
+      return InternalError("ReconstructPositionSection: a patch's coefficients do not fit its layout");
     coefficients[i] = std::move(geometry->patches.patches[i].heights);  // its memory
   }
   ParallelForRange(n, threads, 4, [&](size_t begin, size_t end) {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include <Eigen/Eigenvalues>
 
@@ -100,11 +101,20 @@ StatusOr<std::unique_ptr<SurfaceAnalysis>> AnalyzeSurface(const PointList &point
   HeightFieldReport stage_report;
   StageClock clock(options, &stage_report);
 
-  // MLS surface of all input points; its k-d tree serves the neighbour graph too.
+  // MLS surface of all input points; its k-d tree serves the neighbour graph too. Its
+  // spacings are made on a thread of their own beside the normals' orientation, which is
+  // mostly serial (its spanning tree: dragon 0.46 s).
   MlsOptions mls_options = options.mls;
   mls_options.threads = threads;
-  analysis->surface = std::make_unique<MlsSurface>(points, mls_options);
+  analysis->surface =
+      std::make_unique<MlsSurface>(points, mls_options, MlsSurface::TreeOnly{});
   const MlsSurface &surface = *analysis->surface;
+  struct JoinOnExit {
+    std::thread thread;
+    ~JoinOnExit() {
+      if (thread.joinable()) thread.join();
+    }
+  } spacings;
   clock.Done("mls");
 
   const bool estimate = normals == nullptr;
@@ -134,12 +144,18 @@ StatusOr<std::unique_ptr<SurfaceAnalysis>> AnalyzeSurface(const PointList &point
     for (size_t i = 0; i < points.size(); ++i) oriented[i] = (*normals)[i].normalized();
   }
   clock.Done("normals");
+  MlsSurface *const surface_to_finish = analysis->surface.get();
+  if (threads > 1 && orient)
+    spacings.thread = std::thread([surface_to_finish] { surface_to_finish->MakeSpacings(); });
+  else
+    surface_to_finish->MakeSpacings();
   if (orient) {
     OrientationOptions orientation = options.orientation;
     orientation.threads = threads;
     HF_RETURN_IF_ERROR(
         OrientNormals(points, graph, orientation, &oriented, &analysis->orientation));
   }
+  if (spacings.thread.joinable()) spacings.thread.join();
   clock.Done("orientation");
   analysis->stages = std::move(stage_report.stages);
   return analysis;

@@ -129,6 +129,16 @@ MlsSurface::Scratch &MlsSurface::ThreadScratch() {
 }
 
 MlsSurface::MlsSurface(const PointList &points, const MlsOptions &options)
+    : MlsSurface(points, options, TreeOnly{}) {
+  MakeSpacings();
+}
+
+void MlsSurface::MakeSpacings() {
+  if (options_.spacing_on_demand) return;  // made where a projection needs them (Spacing)
+  ComputeAllSpacings();
+}
+
+MlsSurface::MlsSurface(const PointList &points, const MlsOptions &options, TreeOnly)
     : points_(points), options_(options), tree_(new KdTree3(points)) {
   static std::atomic<uint64_t> next_id{1};
   id_ = next_id.fetch_add(1);
@@ -140,9 +150,6 @@ MlsSurface::MlsSurface(const PointList &points, const MlsOptions &options)
   if (!(options_.kernel_scale > 0.0)) options_.kernel_scale = MlsOptions().kernel_scale;
   if (!(options_.support > 0.0)) options_.support = MlsOptions().support;
   if (!(options_.tolerance > 0.0)) options_.tolerance = MlsOptions().tolerance;
-
-  if (options_.spacing_on_demand) return;  // made where a projection needs them (Spacing)
-  ComputeAllSpacings();
 }
 
 namespace {

@@ -82,6 +82,12 @@ class MlsSurface {
   // `points` must outlive the surface and must not change. Non-finite coordinates are the
   // caller's responsibility (hf::ComputeGeometryErrors rejects them).
   explicit MlsSurface(const PointList &points, const MlsOptions &options = MlsOptions());
+  // The k-d tree only: the spacings are made by MakeSpacings(), which must return before any
+  // call but points(), tree() and options(). So the encoder's analysis makes them beside its
+  // neighbour graph and normal orientation, which need only the tree.
+  struct TreeOnly {};
+  MlsSurface(const PointList &points, const MlsOptions &options, TreeOnly);
+  void MakeSpacings();
   ~MlsSurface();
   MlsSurface(const MlsSurface &) = delete;
   MlsSurface &operator=(const MlsSurface &) = delete;

@@ -17,6 +17,27 @@ struct PointsAdaptor {
   bool kdtree_get_bbox(BBOX &) const { return false; }
 };
 
+// nanoflann's radius search handing each point found to a visitor (nanoflann tests
+// `distance < radius²` before it calls addPoint, as for RadiusResultSet).
+class VisitingResultSet {
+ public:
+  using DistanceType = double;
+  VisitingResultSet(double radius_sq, const std::function<bool(const Neighbour &)> &visit)
+      : radius_sq_(radius_sq), visit_(visit) {}
+  double worstDist() const { return radius_sq_; }
+  bool full() const { return true; }
+  bool addPoint(double dist, uint32_t index) {
+    stopped_ = !visit_(Neighbour{index, dist});
+    return !stopped_;
+  }
+  bool stopped() const { return stopped_; }
+
+ private:
+  double radius_sq_;
+  const std::function<bool(const Neighbour &)> &visit_;
+  bool stopped_ = false;
+};
+
 }  // namespace
 
 template <int DIM>
@@ -67,6 +88,15 @@ void KdTree<DIM>::Radius(const Point &q, double radius, std::vector<Neighbour> *
   impl_->index.radiusSearch(q.data(), radius * radius, matches, params);
   out->reserve(matches.size());
   for (const auto &m : matches) out->push_back(Neighbour{m.first, m.second});
+}
+
+template <int DIM>
+bool KdTree<DIM>::VisitWithin(const Point &q, double radius,
+                              const std::function<bool(const Neighbour &)> &visit) const {
+  if (points_.empty() || !(radius >= 0.0)) return true;
+  VisitingResultSet result(radius * radius, visit);
+  impl_->index.findNeighbors(result, q.data(), nanoflann::SearchParams());
+  return !result.stopped();
 }
 
 template <int DIM>

@@ -5,6 +5,7 @@
 #define HFCORE_GEOMETRY_NEIGHBOURS_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -39,8 +40,13 @@ class KdTree {
   // `out` is resized; the query point itself is included if it belongs to the set.
   void Knn(const Point &q, size_t k, std::vector<Neighbour> *out) const;
 
-  // Every point within distance `radius` of q (inclusive), nearest first.
+  // Every point closer than `radius` to q, nearest first.
   void Radius(const Point &q, double radius, std::vector<Neighbour> *out) const;
+
+  // Radius's points in the tree's order, without collecting or sorting them: `visit` gets
+  // each until it returns false (then the search stops and this returns false).
+  bool VisitWithin(const Point &q, double radius,
+                   const std::function<bool(const Neighbour &)> &visit) const;
 
   // The nearest point; size() must be > 0.
   Neighbour Nearest(const Point &q) const;

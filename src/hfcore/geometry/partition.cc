@@ -101,9 +101,10 @@ SplitOutcome SplitNode(const PointList &points, const PointList &normals,
 // surfaces). Over the base plane, neighbours in projection on one sheet differ in height by at
 // most slope * distance (+ noise); much larger differences mean a second sheet.
 
-// Points of `indices` that have a projected neighbour (within 1.5 mu) too far above or below.
+// Points of `indices` that have a projected neighbour (within 1.5 mu) too far above or below,
+// counted until there are more than `stop_above` (the count then returned).
 size_t HeightFieldConflicts(const PointList &points, const std::vector<uint32_t> &indices,
-                            const NormalCone &cone, double tolerance) {
+                            const NormalCone &cone, double tolerance, size_t stop_above) {
   const size_t n = indices.size();
   if (n < 3 || !(cone.min_dot > 0.0)) return 0;
   const Vec3 axis = cone.axis;
@@ -132,15 +133,13 @@ size_t HeightFieldConflicts(const PointList &points, const std::vector<uint32_t>
   const double slope = std::tan(angle);
   const double allowance = tolerance * mu;
   size_t conflicts = 0;
-  for (size_t k = 0; k < n; ++k) {
-    tree.Radius(projected[k], 1.5 * mu, &found);
-    for (const Neighbour &nb : found) {
-      const double dh = std::abs(height[nb.index] - height[k]);
-      if (dh > slope * std::sqrt(nb.sq_dist) + allowance) {
-        ++conflicts;
-        break;
-      }
-    }
+  for (size_t k = 0; k < n && conflicts <= stop_above; ++k) {
+    const double h = height[k];
+    // Stops at the first neighbour too far above or below.
+    const bool none = tree.VisitWithin(projected[k], 1.5 * mu, [&](const Neighbour &nb) {
+      return !(std::abs(height[nb.index] - h) > slope * std::sqrt(nb.sq_dist) + allowance);
+    });
+    conflicts += !none;
   }
   return conflicts;
 }
@@ -149,9 +148,9 @@ bool PassesHeightFieldCheck(const PointList &points, const PointList &normals,
                             const std::vector<uint32_t> &indices, double tolerance) {
   if (!(tolerance > 0.0)) return true;
   const NormalCone cone = ComputeNormalCone(normals, indices);
-  const size_t conflicts = HeightFieldConflicts(points, indices, cone, tolerance);
   // A few isolated conflicts are noise (outliers); sheets give many.
-  return conflicts <= std::max<size_t>(2, indices.size() / 1000);
+  const size_t allowed = std::max<size_t>(2, indices.size() / 1000);
+  return HeightFieldConflicts(points, indices, cone, tolerance, allowed) <= allowed;
 }
 
 // Connected pieces of `indices` in the kb-neighbour graph restricted to them, each sorted, in
@@ -272,10 +271,9 @@ bool UnionIsHeightField(const PointList &points, const std::vector<double> &spac
     const Vec3 &p = points[i];
     const Vec2 g(p.dot(e1), p.dot(e2));
     if (g.x() < lo.x() || g.y() < lo.y() || g.x() > hi.x() || g.y() > hi.y()) continue;
-    tree.Radius(g, radius, &found);
     const double h = p.dot(axis);
     bool conflict = false;
-    for (const Neighbour &nb : found) {
+    tree.VisitWithin(g, radius, [&](const Neighbour &nb) {
       if (std::abs(height[nb.index] - h) > slope * std::sqrt(nb.sq_dist) + allowance) {
         conflict = true;
         if (!small_conflict[nb.index]) {
@@ -283,7 +281,8 @@ bool UnionIsHeightField(const PointList &points, const std::vector<double> &spac
           ++conflicts;
         }
       }
-    }
+      return true;
+    });
     conflicts += conflict;
     if (conflicts > limit) return false;
   }
