@@ -462,17 +462,36 @@ bool MlsSurface::FitAt(const Vec3 &centre, LocalFit *fit, Neighbour *nearest) co
   // Weighted least-squares quadratic height over the plane. The tiny ridge keeps the system
   // solvable when the neighbours cannot determine every curvature term (e.g. a conic
   // arrangement); its bias is ~1e-9 relative, far below anything we measure.
-  Mat6 normal_matrix = Mat6::Zero();
-  Vec6 rhs = Vec6::Zero();
+  // The sums are kept in plain locals, not in the matrix: entry-by-entry updates of a 6 x 6
+  // on the stack made the compiler's paired loads wait on single stores (about a third of a
+  // fit's own time). The same products summed in the same order.
+  double lower[21] = {};  // the lower triangle, row by row
+  double moments[6] = {};
   for (size_t j = 0; j < nb.size(); ++j) {
     if (w[j] == 0.0) continue;
     const Vec3 &d = offsets[j];
     const double u = d.dot(e1), v = d.dot(e2), z = d.dot(n);
-    Vec6 phi;
-    phi[0] = 1.0, phi[1] = u, phi[2] = v, phi[3] = u * u, phi[4] = u * v, phi[5] = v * v;
-    AddWeightedOuterLower(w[j], phi, &normal_matrix);
-    const double wz = w[j] * z;
-    for (int r = 0; r < 6; ++r) rhs[r] += wz * phi[r];
+    const double uu = u * u, uv = u * v, vv = v * v;
+    const double wj = w[j];
+    // Row r of the triangle: (w phi_r) phi_c for c <= r, phi = (1, u, v, u², uv, v²).
+    const double w1 = wj * u, w2 = wj * v, w3 = wj * uu, w4 = wj * uv, w5 = wj * vv;
+    lower[0] += wj * 1.0;
+    lower[1] += w1 * 1.0, lower[2] += w1 * u;
+    lower[3] += w2 * 1.0, lower[4] += w2 * u, lower[5] += w2 * v;
+    lower[6] += w3 * 1.0, lower[7] += w3 * u, lower[8] += w3 * v, lower[9] += w3 * uu;
+    lower[10] += w4 * 1.0, lower[11] += w4 * u, lower[12] += w4 * v, lower[13] += w4 * uu;
+    lower[14] += w4 * uv;
+    lower[15] += w5 * 1.0, lower[16] += w5 * u, lower[17] += w5 * v, lower[18] += w5 * uu;
+    lower[19] += w5 * uv, lower[20] += w5 * vv;
+    const double wz = wj * z;
+    moments[0] += wz * 1.0, moments[1] += wz * u, moments[2] += wz * v;
+    moments[3] += wz * uu, moments[4] += wz * uv, moments[5] += wz * vv;
+  }
+  Mat6 normal_matrix = Mat6::Zero();
+  Vec6 rhs;
+  for (int r = 0, entry = 0; r < 6; ++r) {
+    rhs[r] = moments[r];
+    for (int c = 0; c <= r; ++c) normal_matrix(r, c) = lower[entry++];
   }
   for (int i = 1; i < 6; ++i) normal_matrix(i, i) += 1e-9 * weight_sum;
   const Eigen::LLT<Mat6> llt(normal_matrix);
