@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -35,6 +36,39 @@ TEST(Parallel, LargestFirstVisitsEveryIndexOnceAndStartsWithTheLargest) {
   hf::ParallelForLargestFirst(
       cost.size(), 1, [&](size_t i) { return cost[i]; }, [&](size_t i) { order.push_back(i); });
   EXPECT_EQ(order, (std::vector<size_t>{1, 3, 5, 7, 2, 0, 4, 6}));
+}
+
+TEST(Parallel, ParallelSortIsStdSortOnAnyThreadCount) {
+  // Above the serial size, with many repeated keys (told apart by the second member, as the
+  // orientation's edges are by their ends), already sorted, reversed and all equal.
+  struct Item {
+    float key;
+    uint32_t id;
+    bool operator==(const Item &o) const { return key == o.key && id == o.id; }
+  };
+  auto less = [](const Item &a, const Item &b) { return a.key < b.key || (a.key == b.key && a.id < b.id); };
+  std::mt19937 rng(11);
+  const size_t n = 300000;
+  std::vector<std::vector<Item>> inputs(4, std::vector<Item>(n));
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t id = static_cast<uint32_t>(i);
+    inputs[0][i] = {static_cast<float>(rng() % 1000), id};
+    inputs[1][i] = {static_cast<float>(i), id};
+    inputs[2][i] = {static_cast<float>(n - i), id};
+    inputs[3][i] = {1.0f, static_cast<uint32_t>(n - i)};
+  }
+  for (const std::vector<Item> &input : inputs) {
+    std::vector<Item> expected = input;
+    std::sort(expected.begin(), expected.end(), less);
+    for (int threads : {1, 2, 3, 8}) {
+      std::vector<Item> sorted = input;
+      hf::ParallelSort(sorted.begin(), sorted.end(), less, threads);
+      ASSERT_TRUE(sorted == expected) << threads;
+    }
+  }
+  std::vector<uint64_t> small = {5, 3, 3, 9, 1};  // below the serial size; duplicates
+  hf::ParallelSort(small.begin(), small.end(), std::less<uint64_t>(), 2);
+  EXPECT_EQ(small, (std::vector<uint64_t>{1, 3, 3, 5, 9}));
 }
 
 }  // namespace

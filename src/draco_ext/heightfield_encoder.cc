@@ -1444,7 +1444,7 @@ draco::StatusOr<std::shared_ptr<const ReferenceSurface>> MakeReferenceSurface(
         edges.push_back((uint64_t{a} << 32) | b);
       }
     }
-    std::sort(edges.begin(), edges.end());
+    hf::ParallelSort(edges.begin(), edges.end(), std::less<uint64_t>(), threads);
     size_t distinct = 0, single = 0;
     for (size_t i = 0; i < edges.size();) {
       size_t j = i;

@@ -3,8 +3,12 @@
 #ifndef HFCORE_PARALLEL_H_
 #define HFCORE_PARALLEL_H_
 
+#include <algorithm>
 #include <cstddef>
 #include <functional>
+#include <iterator>
+#include <thread>
+#include <vector>
 
 namespace hf {
 
@@ -26,6 +30,34 @@ void ParallelFor(size_t n, int threads, const std::function<void(size_t i)> &bod
 // to one thread (dragon's 400 patches were two runs of ParallelFor's 256: half the time on one).
 void ParallelForLargestFirst(size_t n, int threads, const std::function<size_t(size_t i)> &cost,
                              const std::function<void(size_t i)> &body);
+
+// std::sort(first, last, less) on up to `threads` threads, without a buffer: the range is
+// split at a sampled pivot (std::partition), then both sides are sorted side by side. `less`
+// must be a total order (no two elements equivalent): then the result is std::sort's, the one
+// sorted sequence.
+template <typename It, typename Less>
+void ParallelSort(It first, It last, Less less, int threads) {
+  const auto n = last - first;
+  constexpr std::ptrdiff_t kSerialBelow = std::ptrdiff_t{1} << 16;
+  threads = ResolveThreadCount(threads);
+  if (threads <= 1 || n < kSerialBelow) {
+    std::sort(first, last, less);
+    return;
+  }
+  // The median of 63 evenly spaced elements.
+  constexpr int kSamples = 63;
+  std::vector<typename std::iterator_traits<It>::value_type> samples;
+  samples.reserve(kSamples);
+  for (int k = 0; k < kSamples; ++k) samples.push_back(first[n * (2 * k + 1) / (2 * kSamples)]);
+  std::nth_element(samples.begin(), samples.begin() + kSamples / 2, samples.end(), less);
+  const auto pivot = samples[kSamples / 2];
+  const It middle =
+      std::partition(first, last, [&](const auto &element) { return less(element, pivot); });
+  const int left_threads = threads / 2;
+  std::thread left([&] { ParallelSort(first, middle, less, left_threads); });
+  ParallelSort(middle, last, less, threads - left_threads);
+  left.join();
+}
 
 }  // namespace hf
 

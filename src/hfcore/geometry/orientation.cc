@@ -105,11 +105,15 @@ Status OrientNormals(const PointList &points, const KnnGraph &graph,
       }
     }
   });
-  std::sort(edges.begin(), edges.end(), [](const WeightedEdge &x, const WeightedEdge &y) {
-    if (x.weight != y.weight) return x.weight < y.weight;
-    if (x.a != y.a) return x.a < y.a;
-    return x.b < y.b;
-  });
+  // A total order (an edge is listed once), so the same sequence on any number of threads.
+  ParallelSort(
+      edges.begin(), edges.end(),
+      [](const WeightedEdge &x, const WeightedEdge &y) {
+        if (x.weight != y.weight) return x.weight < y.weight;
+        if (x.a != y.a) return x.a < y.a;
+        return x.b < y.b;
+      },
+      options.threads);
 
   // Kruskal: minimum spanning forest.
   std::vector<uint32_t> degree(n + 1, 0);
