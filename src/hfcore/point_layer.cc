@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "hfcore/coding/point_layer_decoder.h"
 #include "hfcore/coding/point_layer_encoder.h"
@@ -27,13 +28,23 @@ UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patc
   // candidate's peak, dragon at 2 bpp).
   UncoveredPoints out;
   std::vector<UncoveredPoints::Point> &uncovered = out.points;
+  // The decoded points' MLS surface below (its spacings made for the projections it serves),
+  // whose k-d tree serves the nearest patch points too: one tree of them, not two.
+  std::unique_ptr<MlsSurface> surface;
+  if (resampled.size() >= 8) {
+    MlsOptions mls = MetricsOptions().mls;
+    mls.spacing_on_demand = true;  // for a few projections
+    surface = std::make_unique<MlsSurface>(resampled, mls);
+  }
   if (resampled.empty()) {
     for (size_t i = 0; i < input.size(); ++i)
       uncovered.push_back({static_cast<uint32_t>(i), 0.0, 0.0});
   } else {
     constexpr size_t kBlock = 4096;
     std::vector<std::vector<UncoveredPoints::Point>> blocks((input.size() + kBlock - 1) / kBlock);
-    const KdTree3 tree(resampled);
+    std::unique_ptr<KdTree3> own_tree;
+    if (surface == nullptr) own_tree = std::make_unique<KdTree3>(resampled);
+    const KdTree3 &tree = surface != nullptr ? surface->tree() : *own_tree;
     ParallelFor(blocks.size(), threads, [&](size_t b) {
       const size_t end = std::min(input.size(), (b + 1) * kBlock);
       for (size_t i = b * kBlock; i < end; ++i) {
@@ -50,14 +61,11 @@ UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patc
   // projection counts only where it lands among the decoded points (within two cells of one):
   // far from them the fit extrapolates a surface that nothing decodes to. A candidate within
   // a cell of that surface is carried by the patches after all.
-  if (!uncovered.empty() && resampled.size() >= 8) {
-    MlsOptions mls = MetricsOptions().mls;
-    mls.spacing_on_demand = true;  // for a few projections
-    const MlsSurface surface(resampled, mls);
-    const KdTree3 &tree = surface.tree();
+  if (!uncovered.empty() && surface != nullptr) {
+    const KdTree3 &tree = surface->tree();
     ParallelFor(uncovered.size(), threads, [&](size_t k) {
       const Vec3 &q = input[uncovered[k].index];
-      const MlsProjection proj = surface.Project(q);
+      const MlsProjection proj = surface->Project(q);
       if (!proj.ok) return;
       const Neighbour nb = tree.Nearest(proj.point);
       const double h = patches.patches[patch_of_point[nb.index]].frame.cell_size;

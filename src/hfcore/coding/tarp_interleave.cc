@@ -155,14 +155,20 @@ std::vector<PatchDecoder> MakeDecoders(const std::vector<const WaveletLayout *> 
 // Reused across passes: tarp's column estimates and a row's decisions, as wide as the widest
 // grid that has passes.
 struct PassScratch {
+  PassScratch() = default;
   PassScratch(const std::vector<const WaveletLayout *> &layouts,
               const std::vector<TarpPlan> &plans) {
     int widest = 0;
     for (size_t i = 0; i < layouts.size(); ++i) {
       if (plans[i].passes > 0) widest = std::max(widest, layouts[i]->width);
     }
-    p2.resize(static_cast<size_t>(widest));
-    row_significance.resize(static_cast<size_t>(widest));
+    Fit(widest);
+  }
+  // At least `width` wide (a pass reads only its bands' widths).
+  void Fit(int width) {
+    if (p2.size() >= static_cast<size_t>(width)) return;
+    p2.resize(static_cast<size_t>(width));
+    row_significance.resize(static_cast<size_t>(width));
   }
   std::vector<double> p2;
   std::vector<uint8_t> row_significance;
@@ -405,7 +411,9 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
             const TarpUnit &unit = order[first + k];
             std::vector<uint32_t> &out = symbols[first + k - group];
             out.clear();
-            PassScratch scratch({layouts[unit.patch]}, {plans[unit.patch]});
+            // One per thread, as wide as the widest patch it has scanned.
+            thread_local PassScratch scratch;
+            scratch.Fit(layouts[unit.patch]->width);
             ScanUnit(*layouts[unit.patch], coefficients[unit.patch]->data(), info_of(unit),
                      &scans[unit.patch], &scratch, [&](bool bit, uint32_t probability, bool) {
                        out.push_back(ClampProbability(probability) << 1 | (bit ? 1u : 0u));
