@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <thread>
 
 #include "draco/compression/config/encoder_options.h"
 #include "draco/metadata/geometry_metadata.h"
@@ -393,6 +394,22 @@ class QualityMeter {
   QualityFigures Measure(const hf::PointList &decoded, bool want_mls = true,
                          bool want_points = true) const {
     QualityFigures f{-1.0, -1.0};
+    // The decoded points' distance to the mesh needs no surface of them: measured beside the
+    // surface's making, whose k-d tree is built on one thread.
+    const bool mesh_points = want_points && mesh_ != nullptr;
+    double forward_mesh = 0;
+    std::thread forward;
+    if (mesh_points) {
+      forward = std::thread([&] {
+        forward_mesh = hf::MeasurePointsToMesh(*mesh_, decoded, threads_, nullptr, kSamples).rms;
+      });
+    }
+    struct JoinOnExit {
+      std::thread &thread;
+      ~JoinOnExit() {
+        if (thread.joinable()) thread.join();
+      }
+    } join_forward{forward};
     const hf::MlsSurface decoded_surface(decoded, mls_);
     double reverse = -1;  // d(S, S^) of the original's surface samples, shared
     if (want_mls || (want_points && mesh_ == nullptr))
@@ -412,11 +429,10 @@ class QualityMeter {
       return f;
     }
     // e_mesh_sym: the vertices lie on the mesh, so they are measured themselves.
-    const double forward_mesh =
-        hf::MeasurePointsToMesh(*mesh_, decoded, threads_, nullptr, kSamples).rms;
     const double reverse_vertices =
         hf::RmsSampleDistance(OriginalSamples(hf::MlsSampling::kRawPoints), decoded_surface,
                               threads_);
+    forward.join();
     f.points = std::max(forward_mesh, reverse_vertices);
     return f;
   }
