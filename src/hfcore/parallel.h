@@ -32,9 +32,9 @@ void ParallelForLargestFirst(size_t n, int threads, const std::function<size_t(s
                              const std::function<void(size_t i)> &body);
 
 // std::sort(first, last, less) on up to `threads` threads, without a buffer: the range is
-// split at a sampled pivot (std::partition), then both sides are sorted side by side. `less`
-// must be a total order (no two elements equivalent): then the result is std::sort's, the one
-// sorted sequence.
+// split at a sampled pivot (std::partition), then both sides are sorted side by side. The
+// elements `less` holds equivalent must be equal (a total order, or duplicates): then the
+// result is std::sort's, the one sorted sequence, on any number of threads.
 template <typename It, typename Less>
 void ParallelSort(It first, It last, Less less, int threads) {
   const auto n = last - first;
