@@ -7,7 +7,6 @@
 #include <limits>
 #include <memory>
 #include <mutex>
-#include <thread>
 
 #include "draco/compression/config/encoder_options.h"
 #include "draco/metadata/geometry_metadata.h"
@@ -398,19 +397,15 @@ class QualityMeter {
     // surface's making, whose k-d tree is built on one thread.
     const bool mesh_points = want_points && mesh_ != nullptr;
     double forward_mesh = 0;
-    std::thread forward;
-    if (mesh_points) {
-      forward = std::thread([&] {
-        forward_mesh = hf::MeasurePointsToMesh(*mesh_, decoded, threads_, nullptr, kSamples).rms;
-      });
-    }
-    struct JoinOnExit {
-      std::thread &thread;
-      ~JoinOnExit() {
-        if (thread.joinable()) thread.join();
-      }
-    } join_forward{forward};
-    const hf::MlsSurface decoded_surface(decoded, mls_);
+    std::unique_ptr<hf::MlsSurface> decoded_surface_made;
+    hf::RunSideBySide(
+        threads_,
+        [&] {
+          if (mesh_points)
+            forward_mesh = hf::MeasurePointsToMesh(*mesh_, decoded, threads_, nullptr, kSamples).rms;
+        },
+        [&] { decoded_surface_made = std::make_unique<hf::MlsSurface>(decoded, mls_); });
+    const hf::MlsSurface &decoded_surface = *decoded_surface_made;
     double reverse = -1;  // d(S, S^) of the original's surface samples, shared
     if (want_mls || (want_points && mesh_ == nullptr))
       reverse = hf::RmsSampleDistance(OriginalSamples(hf::MlsSampling::kSurfaceSamples),
@@ -432,7 +427,6 @@ class QualityMeter {
     const double reverse_vertices =
         hf::RmsSampleDistance(OriginalSamples(hf::MlsSampling::kRawPoints), decoded_surface,
                               threads_);
-    forward.join();
     f.points = std::max(forward_mesh, reverse_vertices);
     return f;
   }

@@ -17,6 +17,23 @@ int ResolveThreadCount(int requested) {
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
+void RunSideBySide(int threads, const std::function<void()> &first,
+                   const std::function<void()> &second) {
+  if (ResolveThreadCount(threads) <= 1) {
+    first();
+    second();
+    return;
+  }
+  std::thread side(first);
+  try {
+    second();
+  } catch (...) {
+    side.join();
+    throw;
+  }
+  side.join();
+}
+
 void ParallelForRange(size_t n, int threads, size_t grain,
                       const std::function<void(size_t, size_t)> &body) {
   if (n == 0) return;

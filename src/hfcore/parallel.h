@@ -7,7 +7,6 @@
 #include <cstddef>
 #include <functional>
 #include <iterator>
-#include <thread>
 #include <vector>
 
 namespace hf {
@@ -30,6 +29,11 @@ void ParallelFor(size_t n, int threads, const std::function<void(size_t i)> &bod
 // to one thread (dragon's 400 patches were two runs of ParallelFor's 256: half the time on one).
 void ParallelForLargestFirst(size_t n, int threads, const std::function<size_t(size_t i)> &cost,
                              const std::function<void(size_t i)> &body);
+
+// first() on a thread of its own while second() runs on this one, where `threads` allows more
+// than one (a WebAssembly build without pthreads does not); else first(), then second().
+void RunSideBySide(int threads, const std::function<void()> &first,
+                   const std::function<void()> &second);
 
 // std::sort(first, last, less) on up to `threads` threads, without a buffer: the range is
 // split at a sampled pivot (std::partition), then both sides are sorted side by side. The
@@ -54,9 +58,9 @@ void ParallelSort(It first, It last, Less less, int threads) {
   const It middle =
       std::partition(first, last, [&](const auto &element) { return less(element, pivot); });
   const int left_threads = threads / 2;
-  std::thread left([&] { ParallelSort(first, middle, less, left_threads); });
-  ParallelSort(middle, last, less, threads - left_threads);
-  left.join();
+  RunSideBySide(
+      threads, [&] { ParallelSort(first, middle, less, left_threads); },
+      [&] { ParallelSort(middle, last, less, threads - left_threads); });
 }
 
 }  // namespace hf

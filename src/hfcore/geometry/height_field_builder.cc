@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <memory>
 #include <string>
-#include <thread>
 
 #include <Eigen/Eigenvalues>
 
@@ -109,12 +108,6 @@ StatusOr<std::unique_ptr<SurfaceAnalysis>> AnalyzeSurface(const PointList &point
   analysis->surface =
       std::make_unique<MlsSurface>(points, mls_options, MlsSurface::TreeOnly{});
   const MlsSurface &surface = *analysis->surface;
-  struct JoinOnExit {
-    std::thread thread;
-    ~JoinOnExit() {
-      if (thread.joinable()) thread.join();
-    }
-  } spacings;
   clock.Done("mls");
 
   const bool estimate = normals == nullptr;
@@ -145,17 +138,17 @@ StatusOr<std::unique_ptr<SurfaceAnalysis>> AnalyzeSurface(const PointList &point
   }
   clock.Done("normals");
   MlsSurface *const surface_to_finish = analysis->surface.get();
-  if (threads > 1 && orient)
-    spacings.thread = std::thread([surface_to_finish] { surface_to_finish->MakeSpacings(); });
-  else
-    surface_to_finish->MakeSpacings();
-  if (orient) {
-    OrientationOptions orientation = options.orientation;
-    orientation.threads = threads;
-    HF_RETURN_IF_ERROR(
-        OrientNormals(points, graph, orientation, &oriented, &analysis->orientation));
-  }
-  if (spacings.thread.joinable()) spacings.thread.join();
+  Status orientation_status = Status::Ok();
+  RunSideBySide(
+      threads, [surface_to_finish] { surface_to_finish->MakeSpacings(); },
+      [&] {
+        if (!orient) return;
+        OrientationOptions orientation = options.orientation;
+        orientation.threads = threads;
+        orientation_status =
+            OrientNormals(points, graph, orientation, &oriented, &analysis->orientation);
+      });
+  HF_RETURN_IF_ERROR(orientation_status);
   clock.Done("orientation");
   analysis->stages = std::move(stage_report.stages);
   return analysis;
