@@ -2,8 +2,11 @@
 // depend on the thread count).
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <random>
+#include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -36,6 +39,30 @@ TEST(Parallel, LargestFirstVisitsEveryIndexOnceAndStartsWithTheLargest) {
   hf::ParallelForLargestFirst(
       cost.size(), 1, [&](size_t i) { return cost[i]; }, [&](size_t i) { order.push_back(i); });
   EXPECT_EQ(order, (std::vector<size_t>{1, 3, 5, 7, 2, 0, 4, 6}));
+}
+
+TEST(Parallel, RunSideBySideRunsBothAndWaitsForTheFirst) {
+  // One thread (as in the WebAssembly build): first, then second, in this order.
+  std::vector<int> order;
+  hf::RunSideBySide(1, [&] { order.push_back(1); }, [&] { order.push_back(2); });
+  EXPECT_EQ(order, (std::vector<int>{1, 2}));
+  // Two: both have run when it returns, the first on a thread of its own.
+  for (int round = 0; round < 20; ++round) {
+    std::atomic<int> first{0}, second{0};
+    hf::RunSideBySide(2, [&] { first = 1; }, [&] { second = 1; });
+    ASSERT_EQ(first.load() + second.load(), 2);
+  }
+  // An exception of the second comes out once the first has finished.
+  std::atomic<bool> first_done{false};
+  EXPECT_THROW(hf::RunSideBySide(
+                   2,
+                   [&] {
+                     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+                     first_done = true;
+                   },
+                   [] { throw std::runtime_error("second"); }),
+               std::runtime_error);
+  EXPECT_TRUE(first_done.load());
 }
 
 TEST(Parallel, ParallelSortIsStdSortOnAnyThreadCount) {
