@@ -471,21 +471,14 @@ bool MlsSurface::FitAt(const Vec3 &centre, LocalFit *fit, Neighbour *nearest) co
     if (w[j] == 0.0) continue;
     const Vec3 &d = offsets[j];
     const double u = d.dot(e1), v = d.dot(e2), z = d.dot(n);
-    const double uu = u * u, uv = u * v, vv = v * v;
-    const double wj = w[j];
-    // Row r of the triangle: (w phi_r) phi_c for c <= r, phi = (1, u, v, u², uv, v²).
-    const double w1 = wj * u, w2 = wj * v, w3 = wj * uu, w4 = wj * uv, w5 = wj * vv;
-    lower[0] += wj * 1.0;
-    lower[1] += w1 * 1.0, lower[2] += w1 * u;
-    lower[3] += w2 * 1.0, lower[4] += w2 * u, lower[5] += w2 * v;
-    lower[6] += w3 * 1.0, lower[7] += w3 * u, lower[8] += w3 * v, lower[9] += w3 * uu;
-    lower[10] += w4 * 1.0, lower[11] += w4 * u, lower[12] += w4 * v, lower[13] += w4 * uu;
-    lower[14] += w4 * uv;
-    lower[15] += w5 * 1.0, lower[16] += w5 * u, lower[17] += w5 * v, lower[18] += w5 * uu;
-    lower[19] += w5 * uv, lower[20] += w5 * vv;
-    const double wz = wj * z;
-    moments[0] += wz * 1.0, moments[1] += wz * u, moments[2] += wz * v;
-    moments[3] += wz * uu, moments[4] += wz * uv, moments[5] += wz * vv;
+    const double phi[6] = {1.0, u, v, u * u, u * v, v * v};
+    int entry = 0;
+    for (int r = 0; r < 6; ++r) {
+      const double wr = w[j] * phi[r];
+      for (int c = 0; c <= r; ++c) lower[entry++] += wr * phi[c];
+    }
+    const double wz = w[j] * z;
+    for (int r = 0; r < 6; ++r) moments[r] += wz * phi[r];
   }
   Mat6 normal_matrix = Mat6::Zero();
   Vec6 rhs;
