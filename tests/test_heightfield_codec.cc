@@ -351,6 +351,30 @@ TEST(HeightFieldCodecMesh, GridDensityIsChosenByTheRate) {
   EXPECT_TRUE(low.target_met);
 }
 
+// measure_all_errors = false measures only the figure the encode needs (the searched one, or
+// the one targeted): the same file, the same figure, the other left 0. Without a report to
+// carry them the figures are not measured either, and the file is still the same.
+TEST_F(HeightFieldCodec, OnlyTheNeededErrorIsMeasuredWhenAsked) {
+  for (const bool psnr_target : {false, true}) {
+    SCOPED_TRACE(psnr_target ? "PSNR target" : "searched grid density");
+    hfdraco::HeightFieldEncoderOptions o;
+    o.compression_level = 3;  // the grid search, without the trials
+    if (psnr_target) o.target_psnr = 68.0;
+    hfdraco::HeightFieldEncodeReport all, needed;
+    const std::string all_bytes = Encode(*cloud_, o, &all);
+    o.measure_all_errors = false;
+    const std::string needed_bytes = Encode(*cloud_, o, &needed);
+    EXPECT_EQ(all_bytes, needed_bytes);
+    EXPECT_EQ(Encode(*cloud_, o), all_bytes);
+    EXPECT_GT(all.measured_e_rms_units, 0);
+    EXPECT_GT(all.measured_points_units, 0);
+    EXPECT_EQ(needed.measured_e_rms_units, 0);
+    EXPECT_EQ(needed.measured_points_units, all.measured_points_units);
+    EXPECT_EQ(needed.psnr_metric_units, all.psnr_metric_units);
+    EXPECT_EQ(needed.target_met, all.target_met);
+  }
+}
+
 // -cl sets how much of the grid search and the trials run: 7 (the default) all of it, 1-3
 // the same search without the trials, 0 the first grid density only. Each level meets the
 // target and decodes; the levels that search choose the same density.

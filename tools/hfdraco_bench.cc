@@ -432,6 +432,8 @@ std::vector<CodecConfig> BuildConfigs(const Options &o, const HeightFieldReferen
       const bool drop_colours = colour_codec == Options::ColourRow::kNone;
       ho.normals = normals;
       ho.threads = o.threads;
+      // The bench measures every decoded file itself: the report's figures are not needed.
+      ho.measure_all_errors = false;
       ho.progress = [progress](const hfdraco::EncodeProgress &p) {
         if (*progress) (*progress)(p);
       };

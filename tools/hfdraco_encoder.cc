@@ -376,6 +376,8 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
                   r.border_points, r.border_rms_units, r.interior_rms_units);
     *details += line;
   }
+  auto db = [](double units) { return units > 0 ? 20.0 * std::log10(1e4 / units) : 0.0; };
+  const char *points_name = r.points_against_mesh ? "e_mesh_sym" : "points-to-MLS";
   if (r.target_bits_per_point > 0) {
     if (r.target_met) {
       std::snprintf(line, sizeof(line), "  Target: %.4f bits per input point (met)\n",
@@ -415,18 +417,29 @@ draco::Status EncodeHeightFieldMethod(const EncoderToolOptions &options,
     }
     *details += line;
   } else if (ho.target_psnr > 0) {
-    auto db = [](double units) { return units > 0 ? 20.0 * std::log10(1e4 / units) : 0.0; };
     const bool points =
         ho.quality_metric == hfdraco::HeightFieldEncoderOptions::QualityMetric::kPoints;
-    const char *points_name = r.points_against_mesh ? "e_mesh_sym" : "points-to-MLS";
     std::snprintf(line, sizeof(line),
-                  "  Target: PSNR %.2f dB of %s; reached %.3f (1e-4 d_B) = %.2f dB (%s)\n"
-                  "  Both figures: E_rms (MLS) %.3f = %.2f dB, %s %.3f = %.2f dB\n",
+                  "  Target: PSNR %.2f dB of %s; reached %.3f (1e-4 d_B) = %.2f dB (%s)\n",
                   ho.target_psnr, points ? points_name : "E_rms", r.psnr_metric_units,
-                  db(r.psnr_metric_units), r.target_met ? "met" : "NOT met: closest file kept",
-                  r.measured_e_rms_units, db(r.measured_e_rms_units), points_name,
-                  r.measured_points_units, db(r.measured_points_units));
+                  db(r.psnr_metric_units), r.target_met ? "met" : "NOT met: closest file kept");
     *details += line;
+  }
+  // Both figures where measured (a PSNR target or a searched grid density, unless
+  // -report_errors needed left out the one the encode did not need).
+  if (r.measured_e_rms_units > 0 || r.measured_points_units > 0) {
+    std::string figures;
+    if (r.measured_e_rms_units > 0) {
+      std::snprintf(line, sizeof(line), "E_rms (MLS) %.3f = %.2f dB", r.measured_e_rms_units,
+                    db(r.measured_e_rms_units));
+      figures += line;
+    }
+    if (r.measured_points_units > 0) {
+      std::snprintf(line, sizeof(line), "%s%s %.3f = %.2f dB", figures.empty() ? "" : ", ",
+                    points_name, r.measured_points_units, db(r.measured_points_units));
+      figures += line;
+    }
+    *details += "  Measured (1e-4 d_B, up to 40,000 points per direction): " + figures + "\n";
   }
   std::snprintf(line, sizeof(line),
                 "  Bits: container+attributes %zu, stream header %zu, plane parameters %zu,\n"

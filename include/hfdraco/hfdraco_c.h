@@ -113,7 +113,7 @@ HFDRACO_C_EXPORT hfdraco_status hfdraco_encode_options_set_method(hfdraco_encode
  *                   cl also sets how much of the height field's search runs, as the tool's)
  *   heightfield:    bpp bytes psnr all_bitplanes split_angle merge_angle max_patches scale
  *                   quality_metric trim_borders precompensate zero_padding levels
- *                   color_codec color_weight color_bpp threads
+ *                   color_codec color_weight color_bpp report_errors threads
  * Colours (docs/colour.md): color_codec "heightfield" (the default: RGB colours are coded on
  * the patch grids and share the rate target with the geometry; RGBA stays with Draco's coder)
  * or "draco" (carried by Draco's attribute coder, as the other attributes); color_weight in

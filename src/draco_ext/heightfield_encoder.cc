@@ -215,6 +215,9 @@ struct EncoderInput {
   int colour_attribute = -1;
   hf::PointList colours;
   double colour_reserve_bytes = 0;
+  // The report's figures the encode does not need are measured (measure_all_errors and a
+  // report to carry them).
+  bool all_errors = true;
 };
 
 // The faces of `options.reference_surface`, else of `options.reference_mesh`, else of `input`
@@ -466,6 +469,7 @@ draco::StatusOr<QualitySearchResult> SearchForQuality(const hf::PreparedHeightFi
                                                       const hf::TriangleMeshDistance *mesh,
                                                       hf::GeometrySection *geometry,
                                                       const HeightFieldEncoderOptions &options,
+                                                      bool all_errors,
                                                       HeightFieldEncodeReport *report) {
   constexpr int kMaxEvaluations = 7;
   const double diagonal = prepared.bbox_diagonal;
@@ -497,14 +501,14 @@ draco::StatusOr<QualitySearchResult> SearchForQuality(const hf::PreparedHeightFi
                                                section.bytes.size(), &consumed, nullptr,
                                                options.threads);
     if (!points_or.ok()) return ToDracoStatus(points_or.status());
-    const QualityFigures figures = meter.Measure(points_or.value());
+    // The targeted figure; the other one is measured for the chosen cut only.
+    const QualityFigures figures = meter.Measure(points_or.value(), !points_metric, points_metric);
     const double e = points_metric ? figures.points : figures.mls;
     if (options.log) {
       char line[200];
-      std::snprintf(line, sizeof(line),
-                    "  quality search: %zu bytes -> %s %.3f (target %.3f; E_rms %.3f, points %.3f)",
+      std::snprintf(line, sizeof(line), "  quality search: %zu bytes -> %s %.3f (target %.3f)",
                     section.bytes.size(), points_metric ? "points" : "E_rms", e / unit,
-                    e_target / unit, figures.mls / unit, figures.points / unit);
+                    e_target / unit);
       options.log(line);
     }
     tried.push_back({mse, e, section.bytes.size()});
@@ -535,9 +539,16 @@ draco::StatusOr<QualitySearchResult> SearchForQuality(const hf::PreparedHeightFi
     const double factor = std::exp(std::log(0.975 * e_target / e) / slope);
     mse *= std::max(1.0 / 64, std::min(64.0, factor));
   }
+  if (have_best && all_errors) {
+    const QualityFigures other = meter.Measure(best.points, points_metric, !points_metric);
+    if (points_metric)
+      best_figures.mls = other.mls;
+    else
+      best_figures.points = other.points;
+  }
   report->target_met = best_meets;
-  report->measured_e_rms_units = best_figures.mls / unit;
-  report->measured_points_units = best_figures.points / unit;
+  report->measured_e_rms_units = std::max(0.0, best_figures.mls) / unit;
+  report->measured_points_units = std::max(0.0, best_figures.points) / unit;
   report->points_against_mesh = mesh != nullptr;
   report->psnr_metric_units = best_e / unit;
   return best;
@@ -902,7 +913,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       if (!searched) {
         DRACO_ASSIGN_OR_RETURN(QualitySearchResult found,
                                SearchForQuality(*prepared, points, in.mesh.get(), &geometry,
-                                                options, &rep));
+                                                options, in.all_errors, &rep));
         section = std::move(found.section);
         decoded_points = std::move(found.points);
         searched = true;
@@ -1541,6 +1552,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
   HeightFieldEncodeReport &rep = report ? *report : local_report;
   DRACO_ASSIGN_OR_RETURN(EncoderInput in, PrepareInput(input, options));
   if (owned != nullptr) FreePositionValues(owned);
+  in.all_errors = options.measure_all_errors && report != nullptr;
   // A given scale, or a quality target: one encode. Else the grid density is searched below.
   const bool rate_target = options.target_psnr <= 0 && !options.all_bitplanes;
   // The grid density is chosen for the geometry's share of the rate: with colours on the grid,
@@ -1570,6 +1582,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     progress.BeginCandidate(in.codec.geometry.parameterization.sampling_scale);
     EncodePass single;
     single.trials = effort.trials;
+    single.border_error = in.all_errors;
     DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, out, &rep, nullptr, nullptr, single));
     progress.Finish();
     return draco::OkStatus();
@@ -1717,6 +1730,7 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     final_pass.prepared = f->prepared.get();
     final_pass.memo = &f->memo;
     final_pass.trials = effort.trials;
+    final_pass.border_error = in.all_errors;
     DRACO_RETURN_IF_ERROR(EncodeWithInput(input, in, options, &done->bytes, &done->report,
                                           &done->decoded, &meter, final_pass));
     f->prepared.reset();
@@ -1728,7 +1742,9 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
         std::equal(done->bytes.data(), done->bytes.data() + done->bytes.size(), f->bytes.data());
     const bool have_mls = same_file && f->figures.mls >= 0;
     const bool have_points = same_file && f->figures.points >= 0;
-    done->figures = meter.Measure(done->decoded, !have_mls, !have_points);
+    // The figure the finalists are compared by; the other for the report only.
+    done->figures = meter.Measure(done->decoded, !have_mls && (in.all_errors || !points_metric),
+                                  !have_points && (in.all_errors || points_metric));
     if (have_mls) done->figures.mls = f->figures.mls;
     if (have_points) done->figures.points = f->figures.points;
     done->error = points_metric ? done->figures.points : done->figures.mls;
@@ -1747,8 +1763,8 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
   out->Clear();
   out->Encode(best->bytes.data(), best->bytes.size());
   rep = std::move(best->report);
-  rep.measured_e_rms_units = best->figures.mls / (1e-4 * rep.bbox_diagonal);
-  rep.measured_points_units = best->figures.points / (1e-4 * rep.bbox_diagonal);
+  rep.measured_e_rms_units = std::max(0.0, best->figures.mls) / (1e-4 * rep.bbox_diagonal);
+  rep.measured_points_units = std::max(0.0, best->figures.points) / (1e-4 * rep.bbox_diagonal);
   rep.points_against_mesh = in.mesh != nullptr;
   rep.scales_tried = tried.size();
   // A target missed everywhere: the search ended at the smallest file it found.
