@@ -529,7 +529,9 @@ TEST(Resampling, CellsLandOnTheMeshWhereTheMlsSurfaceMissesIt) {
 
 // With a mesh the MLS height only starts the walk onto the mesh, so the iteration stops at
 // mesh_start_tolerance (a fiftieth of a cell) instead of 1e-6 d_B: fewer projections, and the
-// same cells at the same heights (on the mesh, to its walk's tolerance).
+// same cells at the same heights (on the mesh, to its walk's tolerance). By default the cells
+// take the crossing nearest their start height without any projection: the same cells at the
+// same heights again.
 TEST(Resampling, AgainstAMeshTheMlsIterationStopsEarlyWithTheSameCells) {
   const GridMeshScene scene(41, 0.025, [](int i, int j) {
     return 0.08 * std::sin(4.0 * 0.025 * i) * std::cos(3.0 * 0.025 * j);
@@ -539,20 +541,28 @@ TEST(Resampling, AgainstAMeshTheMlsIterationStopsEarlyWithTheSameCells) {
   f.origin = Vec3(0.1, 0.1, 0.0);
   f.cell_size = 0.02;
   f.width = f.height = 40;
-  hf::ResamplingOptions exact;
+  hf::ResamplingOptions walk;
+  walk.mesh_crossing_from_start = false;
+  hf::ResamplingOptions exact = walk;
   exact.mesh_start_tolerance = 0.0;
-  auto early = scene.Resample(f, true);
+  auto early = scene.Resample(f, true, walk);
   auto full = scene.Resample(f, true, exact);
-  ASSERT_TRUE(early.ok() && full.ok());
-  const hf::ResampledGrid &a = early.value(), &b = full.value();
+  auto direct = scene.Resample(f, true);
+  ASSERT_TRUE(early.ok() && full.ok() && direct.ok());
+  const hf::ResampledGrid &a = early.value(), &b = full.value(), &d = direct.value();
   EXPECT_GT(a.counts.resampled, f.cell_count() * 9 / 10);
   EXPECT_EQ(a.mask, b.mask);
+  EXPECT_EQ(a.mask, d.mask);
   EXPECT_EQ(a.counts.on_mesh, a.counts.resampled);
+  EXPECT_EQ(a.counts.from_start, 0u);
+  EXPECT_EQ(d.counts.from_start, d.counts.resampled);
+  EXPECT_EQ(d.counts.projections, 0u);
   // Here 1.78 against 1.97 projections per cell (dragon at 2 bpp: 1.24 against 2.11).
   EXPECT_LT(a.counts.projections, b.counts.projections * 19 / 20);
   for (size_t c = 0; c < f.cell_count(); ++c) {
     if (!a.mask[c]) continue;
     EXPECT_NEAR(a.heights[c], b.heights[c], 1e-8 * scene.diagonal) << c;
+    EXPECT_NEAR(d.heights[c], b.heights[c], 1e-8 * scene.diagonal) << c;
   }
 }
 

@@ -476,13 +476,13 @@ std::string FormatReport(const HeightFieldReport &r) {
   out += line;
   std::snprintf(line, sizeof(line),
                 "support %zu cells, resampled %zu points (%.2f%% of input, %zu approximate, %zu on the "
-                "reference mesh); "
+                "reference mesh, %zu of them from the start height); "
                 "dropped: %zu not converged, %zu non-finite, %zu outside, %zu steep, %zu off the "
                 "mesh; %.2f "
                 "projections per cell; gap filling: %zu uncovered points, %zu patches%s\n",
                 r.support_cells, r.resampled_points,
                 r.input_points ? 100.0 * r.resampled_points / r.input_points : 0.0,
-                r.resampling.approximate, r.resampling.on_mesh,
+                r.resampling.approximate, r.resampling.on_mesh, r.resampling.from_start,
                 r.resampling.not_converged, r.resampling.non_finite, r.resampling.outside,
                 r.resampling.steep, r.resampling.off_mesh,
                 r.support_cells ? double(r.resampling.projections) / r.support_cells : 0.0,

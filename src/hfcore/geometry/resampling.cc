@@ -36,6 +36,7 @@ void ResamplingCounts::Add(const ResamplingCounts &o) {
   off_mesh += o.off_mesh;
   projections += o.projections;
   on_mesh += o.on_mesh;
+  from_start += o.from_start;
 }
 
 StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector<uint8_t> &mask,
@@ -81,6 +82,7 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
 
   std::vector<CellOutcome> outcome(cells, CellOutcome::kEmpty);
   std::vector<uint32_t> projections(cells, 0);
+  // snapped: 1 on the mesh, 2 at the crossing nearest the start height.
   std::vector<uint8_t> approximate(cells, 0), snapped(cells, 0);
   const bool use_mesh = mesh != nullptr && !mesh->empty();
   const double start_tolerance =
@@ -111,11 +113,41 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
       }
       const double start_h = h;
 
+      // Where the line crosses the mesh near h0 on a face turned like the patch: the
+      // crossing nearest h0 into *h (its normal, oriented like the input's, into *n).
+      auto cross_mesh = [&](double h0, double *h_out, Vec3 *n_out) {
+        hits.clear();
+        mesh->LineHits(frame.PointAt(i, j, 0.0), frame.n, h0 - line_reach, h0 + line_reach, &hits);
+        double best_gap = std::numeric_limits<double>::infinity();
+        for (const TriangleMeshDistance::LineHit &hit : hits) {
+          const double gap = std::abs(hit.t - h0);
+          if (!(gap < best_gap)) continue;
+          const Vec3 x = frame.PointAt(i, j, hit.t);
+          Vec3 n = hit.normal;
+          if (n.dot(normals[surface.tree().Nearest(x).index]) < 0.0) n = -n;
+          if (n.dot(axis) < min_facing) continue;
+          best_gap = gap;
+          *h_out = hit.t;
+          *n_out = n;
+        }
+        return std::isfinite(best_gap);
+      };
+
       CellOutcome result = CellOutcome::kNotConverged;
       Vec3 surface_normal = Vec3::Zero();
       double best_h = 0.0, best_offset = std::numeric_limits<double>::infinity();
       Vec3 best_normal = Vec3::Zero();
-      for (int it = 0; it < options.max_iterations; ++it) {
+      // On a mesh the sample is where the cell's line crosses it: taken straight from the start
+      // height where a crossing lies within reach, without the MLS iteration (whose height only
+      // served to pick the crossing, and to start Newton steps onto it). The iteration stays for
+      // the rest (no crossing near the start: thin parts, creases, borders).
+      const bool direct_hit = use_mesh && options.mesh_crossing_from_start &&
+                              cross_mesh(start_h, &h, &surface_normal);
+      if (direct_hit) {
+        result = CellOutcome::kResampled;
+        snapped[cell] = 2;
+      }
+      for (int it = 0; !direct_hit && it < options.max_iterations; ++it) {
         const Vec3 x = frame.PointAt(i, j, h);
         // The line's later steps are near the first: its neighbours can serve them.
         const MlsProjection proj = surface.Project(x, /*continue_previous=*/it > 0);
@@ -144,7 +176,7 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
           break;
         }
       }
-      if (result == CellOutcome::kNotConverged &&
+      if (!direct_hit && result == CellOutcome::kNotConverged &&
           best_offset <= options.approximate_tolerance * bbox_diagonal) {
         result = CellOutcome::kResampled;
         approximate[cell] = 1;
@@ -152,7 +184,7 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
         surface_normal = best_normal;
       }
       double crease_h = std::numeric_limits<double>::quiet_NaN(), crease_sq = 0.0;
-      if (result == CellOutcome::kResampled && use_mesh) {
+      if (!direct_hit && result == CellOutcome::kResampled && use_mesh) {
         // Onto the mesh along the cell's line: the plane of the closest triangle is crossed
         // exactly in one step when the closest point is inside that triangle.
         double hm = h;
@@ -191,21 +223,7 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
         const double h0 = result == CellOutcome::kResampled ? h
                           : std::isfinite(best_offset)      ? best_h
                                                             : start_h;
-        hits.clear();
-        mesh->LineHits(frame.PointAt(i, j, 0.0), frame.n, h0 - line_reach, h0 + line_reach, &hits);
-        double best_gap = std::numeric_limits<double>::infinity();
-        for (const TriangleMeshDistance::LineHit &hit : hits) {
-          const double gap = std::abs(hit.t - h0);
-          if (!(gap < best_gap)) continue;
-          const Vec3 x = frame.PointAt(i, j, hit.t);
-          Vec3 n = hit.normal;
-          if (n.dot(normals[surface.tree().Nearest(x).index]) < 0.0) n = -n;
-          if (n.dot(axis) < min_facing) continue;
-          best_gap = gap;
-          h = hit.t;
-          surface_normal = n;
-        }
-        if (std::isfinite(best_gap)) {
+        if (cross_mesh(h0, &h, &surface_normal)) {
           result = CellOutcome::kResampled;
           approximate[cell] = 0;
           snapped[cell] = 1;
@@ -242,7 +260,8 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
         out.mask[cell] = 1;
         ++out.counts.resampled;
         out.counts.approximate += approximate[cell];
-        out.counts.on_mesh += snapped[cell];
+        out.counts.on_mesh += snapped[cell] != 0;
+        out.counts.from_start += snapped[cell] == 2;
         break;
       case CellOutcome::kNotConverged:
         ++out.counts.not_converged;

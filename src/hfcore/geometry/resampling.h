@@ -39,6 +39,12 @@ struct ResamplingOptions {
   // to start it, one Newton step further, instead of iterating to `tolerance` (dragon at 2 bpp:
   // 2.11 projections per cell -> 1.24, the same error to the mesh).
   double mesh_start_tolerance = 0.02;
+  // With a reference mesh, a cell takes the line's crossing of the mesh nearest its start
+  // height (within reach, on a face turned like the patch) without any MLS projection; the MLS
+  // walk above runs only where there is none (thin parts, creases, borders). The MLS height
+  // only picked the crossing, and the start picks the same one almost everywhere (dragon at
+  // 2 bpp: 98.6 % of the cells, resampling 1.05 -> 0.31 s, e_mesh_sym 0.754 -> 0.753).
+  bool mesh_crossing_from_start = true;
   // A resampled point farther than this times mu from every cluster point left the patch.
   double max_distance_factor = 2.5;
   // Steepest surface a patch may sample: the angle between the patch axis and the surface
@@ -56,6 +62,7 @@ struct ResamplingCounts {
   size_t off_mesh = 0;       // dropped: no crossing of the reference mesh near the MLS height
   size_t projections = 0;    // MLS projections computed (cost measure)
   size_t on_mesh = 0;        // of the kept cells, moved onto the reference mesh
+  size_t from_start = 0;     // of those, at the crossing nearest the start height (no MLS)
   size_t dropped() const { return not_converged + non_finite + outside + steep + off_mesh; }
   void Add(const ResamplingCounts &o);
 };
