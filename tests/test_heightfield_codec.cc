@@ -373,6 +373,17 @@ TEST_F(HeightFieldCodec, OnlyTheNeededErrorIsMeasuredWhenAsked) {
     EXPECT_EQ(needed.psnr_metric_units, all.psnr_metric_units);
     EXPECT_EQ(needed.target_met, all.target_met);
   }
+  // With the trials (the default level) the same file again, its figures left 0 where no
+  // other finalist was compared with it.
+  hfdraco::HeightFieldEncoderOptions o;
+  hfdraco::HeightFieldEncodeReport all, needed;
+  const std::string all_bytes = Encode(*cloud_, o, &all);
+  o.measure_all_errors = false;
+  EXPECT_EQ(Encode(*cloud_, o, &needed), all_bytes);
+  EXPECT_GT(all.measured_points_units, 0);
+  EXPECT_EQ(needed.measured_e_rms_units, 0);
+  EXPECT_TRUE(needed.measured_points_units == 0 ||
+              needed.measured_points_units == all.measured_points_units);
 }
 
 // -cl sets how much of the grid search and the trials run: 7 (the default) all of it, 1-3

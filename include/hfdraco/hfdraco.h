@@ -140,9 +140,10 @@ struct HeightFieldEncoderOptions {
   int threads = 0;  // <= 0: all cores; the output does not depend on it
   // The report's error figures that the encode itself does not need are measured only if
   // true and a report is asked for: measured_e_rms_units under kPoints (measured_points_units
-  // under kMls) and the border/interior split. False leaves them 0 and saves their time, for a
-  // pipeline that measures with its own tools (dragon at 2 bpp: about 6 % of the encode).
-  // The file does not depend on it.
+  // under kMls), the figure of a searched file whose trials no other finalist's result was
+  // compared with, and the border/interior split. False leaves them 0 and saves their time,
+  // for a pipeline that measures with its own tools (dragon at 2 bpp: about 10 % of the
+  // encode). The file does not depend on it.
   bool measure_all_errors = true;
   // Progress lines (stage names and times); may be empty.
   std::function<void(const std::string &)> log;
@@ -185,12 +186,11 @@ struct HeightFieldEncodeReport {
   bool target_met = true;
   // With a PSNR target or a searched grid density (-scale auto at -cl 1 and above): the E_rms
   // reached (the metric of hfdraco_metrics, on a subsample of at most 40,000 points per
-  // direction), units of 1e-4 * d_B; 0 otherwise, and under kPoints without
-  // measure_all_errors.
+  // direction), units of 1e-4 * d_B; 0 otherwise, and where measure_all_errors is false
+  // (there, with a searched grid density, both may be 0).
   double measured_e_rms_units = 0.0;
   // The same, the points figure (QualityMetric::kPoints: e_mesh_sym where the input has
   // faces), same units and sampling; with a PSNR target `psnr_metric_units` is the one targeted.
-  // 0 under kMls without measure_all_errors.
   double measured_points_units = 0.0;
   bool points_against_mesh = false;  // the points figure used the reference mesh
   double psnr_metric_units = 0.0;

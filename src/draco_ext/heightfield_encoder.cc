@@ -396,6 +396,7 @@ class QualityMeter {
   QualityFigures Measure(const hf::PointList &decoded, bool want_mls = true,
                          bool want_points = true) const {
     QualityFigures f{-1.0, -1.0};
+    if (!want_mls && !want_points) return f;
     // The decoded points' distance to the mesh needs no surface of them: measured beside the
     // surface's making, whose k-d tree is built on one thread.
     const bool mesh_points = want_points && mesh_ != nullptr;
@@ -733,7 +734,30 @@ struct FieldMemo {
   bool have_uncovered = false;
   hf::UncoveredPoints uncovered;
   std::vector<std::pair<double, hf::PositionSection>> cuts;
+  // The grid search's figure of the decoded points it measured (-1: none), with their count
+  // and digest: a later pass that measures the same points (the finalist's cut before its
+  // trials) takes the figure instead of measuring again.
+  double measured_points = -1, measured_mls = -1;
+  size_t measured_count = 0;
+  uint64_t measured_digest = 0;
 };
+
+// FNV-1a of the coordinates' bytes: which decoded points a figure was measured on.
+uint64_t PointsDigest(const hf::PointList &points) {
+  uint64_t h = 14695981039346656037ull;
+  for (const hf::Vec3 &p : points) {
+    for (int k = 0; k < 3; ++k) {
+      uint64_t bits;
+      const double c = p[k];
+      std::memcpy(&bits, &c, sizeof(bits));
+      for (int b = 0; b < 8; ++b) {
+        h ^= (bits >> (8 * b)) & 0xff;
+        h *= 1099511628211ull;
+      }
+    }
+  }
+  return h;
+}
 
 // How much of the grid search and the trials an encode runs, by Draco's compression level
 // (-cl: less is faster). From 7 (the default) all of it; 4 to 6 the trials on the chosen
@@ -1048,6 +1072,14 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     decoded_points.reserve(patch_points + layer.decoded.size());  // exactly, not doubled
     decoded_points.insert(decoded_points.end(), layer.decoded.begin(), layer.decoded.end());
     const bool mesh_points = points_metric && in.mesh != nullptr;
+    // The grid search's figure where it measured these very points (the finalist's first cut).
+    const double memo_figure =
+        pass.memo == nullptr ? -1 : mesh_points ? pass.memo->measured_points : pass.memo->measured_mls;
+    if (memo_figure >= 0 && pass.memo->measured_count == decoded_points.size() &&
+        pass.memo->measured_digest == PointsDigest(decoded_points)) {
+      decoded_points.resize(patch_points);
+      return memo_figure;
+    }
     const QualityFigures f = meter->Measure(decoded_points, !mesh_points, mesh_points);
     decoded_points.resize(patch_points);
     return mesh_points ? f.points : f.mls;
@@ -1646,6 +1678,10 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
     progress.Measuring();
     c->figures = meter.Measure(decoded, !points_metric, points_metric);
     c->error = points_metric ? c->figures.points : c->figures.mls;
+    c->memo.measured_points = c->figures.points;
+    c->memo.measured_mls = c->figures.mls;
+    c->memo.measured_count = decoded.size();
+    c->memo.measured_digest = PointsDigest(decoded);
     hf::PointList().swap(decoded);  // the chosen one is encoded again below
     if (options.log) {
       char line[200];
@@ -1742,9 +1778,12 @@ draco::Status EncodeHeightFieldOf(const draco::PointCloud &input, draco::PointCl
         std::equal(done->bytes.data(), done->bytes.data() + done->bytes.size(), f->bytes.data());
     const bool have_mls = same_file && f->figures.mls >= 0;
     const bool have_points = same_file && f->figures.points >= 0;
-    // The figure the finalists are compared by; the other for the report only.
-    done->figures = meter.Measure(done->decoded, !have_mls && (in.all_errors || !points_metric),
-                                  !have_points && (in.all_errors || points_metric));
+    // The figure the finalists are compared by (none for one finalist but for the report);
+    // the other for the report only.
+    const bool compared = finalists.size() > 1;
+    done->figures =
+        meter.Measure(done->decoded, !have_mls && (in.all_errors || (compared && !points_metric)),
+                      !have_points && (in.all_errors || (compared && points_metric)));
     if (have_mls) done->figures.mls = f->figures.mls;
     if (have_points) done->figures.points = f->figures.points;
     done->error = points_metric ? done->figures.points : done->figures.mls;
