@@ -1144,6 +1144,10 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       if (error < 0) error = measure();
       const double current_error = error;
       Outcome current = keep();
+      // A kept smaller set waits without its transforms while the next one is tried: else
+      // three fields stand at once, and the tried one goes before the kept one is restored
+      // (dragon at 2 bpp: the encoder's peak 153,356 -> 147,164 KiB).
+      if (best_reduced != nullptr) hf::ReleaseTransforms(best_reduced);
       hf::PreparedHeightField *slot = best_reduced == &reduced[0] ? &reduced[1] : &reduced[0];
       // The slot's earlier field is gone: so are the cuts remembered for it.
       forget(slot);
@@ -1171,6 +1175,12 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
         best_reduced = slot;
         error = reduced_error;
       } else {
+        // The set tried goes before the kept one gets its transforms back.
+        forget(slot);
+        *slot = hf::PreparedHeightField();
+        if (best_reduced != nullptr)
+          DRACO_RETURN_IF_ERROR(
+              ToDracoStatus(hf::RestoreTransforms(best_reduced, options.threads)));
         DRACO_RETURN_IF_ERROR(restore(&current));
         if (attempt > 0) break;
       }

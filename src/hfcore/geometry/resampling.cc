@@ -114,7 +114,7 @@ StatusOr<ResampledGrid> ResamplePatch(const PatchFrame &frame, const std::vector
       const double start_h = h;
 
       // Where the line crosses the mesh near h0 on a face turned like the patch: the
-      // crossing nearest h0 into *h (its normal, oriented like the input's, into *n).
+      // crossing nearest h0 into *h_out (its normal, oriented like the input's, into *n_out).
       auto cross_mesh = [&](double h0, double *h_out, Vec3 *n_out) {
         hits.clear();
         mesh->LineHits(frame.PointAt(i, j, 0.0), frame.n, h0 - line_reach, h0 + line_reach, &hits);
