@@ -210,9 +210,9 @@ const std::vector<HeightFieldFlag> &HeightFieldFlags() {
        }},
       {"-report_errors", "<r>",
        "all (default) | needed: measure every error figure of the\n"
-       "                        report, or only those the encode needs (E_rms and the\n"
-       "                        border split are then not printed; about 6 % faster on\n"
-       "                        dragon at 2 bpp; the same file).",
+       "                        report, or only those the encode needs (the others, such\n"
+       "                        as E_rms and the border split, are then not printed;\n"
+       "                        the same file, up to 10 % faster on dragon at 2 bpp).",
        [](const std::string &v, HeightFieldFlagTarget t) {
          if (v == "all") t.options->measure_all_errors = true;
          else if (v == "needed") t.options->measure_all_errors = false;

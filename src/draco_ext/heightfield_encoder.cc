@@ -1060,6 +1060,9 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   // input's MLS surface, which input points off any surface (the layer's) miss by their own
   // noise.
   std::unique_ptr<QualityMeter> own_meter;
+  // The grid search's figure serves the first measure only (the finalist's first cut): later
+  // ones measure other points, and their digest would be made for nothing.
+  bool memo_offered = false;
   auto measure = [&]() {
     if (meter == nullptr) {
       own_meter = std::make_unique<QualityMeter>(points, in.mesh.get(), options.threads);
@@ -1073,8 +1076,10 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     decoded_points.insert(decoded_points.end(), layer.decoded.begin(), layer.decoded.end());
     const bool mesh_points = points_metric && in.mesh != nullptr;
     // The grid search's figure where it measured these very points (the finalist's first cut).
-    const double memo_figure =
-        pass.memo == nullptr ? -1 : mesh_points ? pass.memo->measured_points : pass.memo->measured_mls;
+    const double memo_figure = pass.memo == nullptr || memo_offered ? -1
+                               : mesh_points ? pass.memo->measured_points
+                                             : pass.memo->measured_mls;
+    memo_offered = true;
     if (memo_figure >= 0 && pass.memo->measured_count == decoded_points.size() &&
         pass.memo->measured_digest == PointsDigest(decoded_points)) {
       decoded_points.resize(patch_points);
