@@ -183,6 +183,37 @@ TEST(InterleavedTarp, TheSameBytesOnAnyNumberOfThreads) {
                    .ok());
 }
 
+TEST(InterleavedTarp, ASymbolCacheGivesTheSameBytesAsNone) {
+  // The budget attempts of a cut share a cache: each call must give the stream an encode
+  // without it gives, whether it codes more passes than the calls before or fewer, on one
+  // thread or several, and after a call on other coefficients or another e_max.
+  const Patches adaptive = MakePatches(hf::WaveletMode::kShapeAdaptive);
+  const Patches padded = MakePatches(hf::WaveletMode::kZeroPadding);
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE(threads);
+    hf::TarpSymbolCache cache;
+    std::mt19937 rng(5);
+    for (int call = 0; call < 16; ++call) {
+      SCOPED_TRACE(call);
+      const Patches &p = call == 9 ? padded : adaptive;
+      std::vector<hf::TarpPlan> plans;
+      for (const hf::TarpEncoding &e : p.encodings) {
+        const int passes = static_cast<int>(rng() % (e.num_passes + 1));
+        // One call with a plane more on top of the first patch: its symbols all change.
+        const bool higher = call == 12 && plans.empty();
+        plans.push_back({e.max_exponent + (higher ? 1 : 0), passes});
+      }
+      const auto none = hf::EncodeInterleavedTarp(p.LayoutPointers(), p.CoefficientPointers(),
+                                                  plans, Patches::kMinExponent, threads);
+      const auto cached = hf::EncodeInterleavedTarp(p.LayoutPointers(), p.CoefficientPointers(),
+                                                    plans, Patches::kMinExponent, threads, &cache);
+      ASSERT_TRUE(none.ok()) << none.status().message();
+      ASSERT_TRUE(cached.ok()) << cached.status().message();
+      EXPECT_EQ(cached.value(), none.value());
+    }
+  }
+}
+
 TEST(InterleavedTarp, TheReconstructionIsWhatTheDecoderDecodes) {
   // The encoder measures its cuts on TarpReconstruction's coefficients instead of decoding
   // its stream: they must be the decoder's, bit for bit, at every pass count.

@@ -445,7 +445,8 @@ Status RestoreTransforms(PreparedHeightField *prepared, int threads) {
 }
 
 StatusOr<PositionSection> AssemblePositionSection(const PreparedHeightField &prepared,
-                                                  const std::vector<size_t> &chosen_points) {
+                                                  const std::vector<size_t> &chosen_points,
+                                                  TarpSymbolCache *symbols) {
   const size_t n = prepared.encodings.size();
   if (chosen_points.size() != n || prepared.layouts.size() != n || prepared.coefficients.size() != n)
     return InternalError("AssemblePositionSection: one point per patch needed");
@@ -471,7 +472,8 @@ StatusOr<PositionSection> AssemblePositionSection(const PreparedHeightField &pre
   }
   HF_ASSIGN_OR_RETURN(std::vector<uint8_t> stream,
                       EncodeInterleavedTarp(layouts, coefficients, plans,
-                                            prepared.stream.height_min_exponent, prepared.threads));
+                                            prepared.stream.height_min_exponent, prepared.threads,
+                                            symbols));
   // The decoder's cap on cell passes per byte (syntax.h); zeros past the end are implied.
   const uint64_t min_bytes =
       MinPositionStreamBytes(TarpCellPasses(layouts, plans), prepared.mask_bits / 8);
@@ -563,6 +565,8 @@ StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
       PositionSection best_fit, smallest;
       bool have_fit = false, have_smallest = false;
       int attempts = 0;
+      // The attempts code mostly the same passes: each scans only those the earlier did not.
+      TarpSymbolCache symbols;
       for (int attempt = 0; attempt < 10; ++attempt) {
         ++attempts;
         HF_ASSIGN_OR_RETURN(RateAllocation a, AllocateForRate(curves, budget));
@@ -572,7 +576,8 @@ StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
         bool saturated = true;
         for (size_t i = 0; i < n; ++i)
           saturated = saturated && a.chosen[i] + 1 >= prepared.encodings[i].points.size();
-        HF_ASSIGN_OR_RETURN(PositionSection s, AssemblePositionSection(prepared, chosen_from(a)));
+        HF_ASSIGN_OR_RETURN(PositionSection s,
+                            AssemblePositionSection(prepared, chosen_from(a), &symbols));
         s.lambda = a.lambda;
         const double size = static_cast<double>(s.bytes.size());
         s.overhead_bytes = size - budget / 8.0;

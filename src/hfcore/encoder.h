@@ -14,6 +14,7 @@
 
 #include "hfcore/coding/syntax.h"
 #include "hfcore/coding/tarp_encoder.h"
+#include "hfcore/coding/tarp_interleave.h"
 #include "hfcore/coding/wavelet.h"
 #include "hfcore/decoder.h"
 #include "hfcore/geometry/height_field_builder.h"
@@ -122,8 +123,10 @@ StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
 
 // Writes the position header and the interleaved stream (tarp_interleave.h) of the given
 // pass counts (point indices into each patch's TarpEncoding::points), on the field's threads.
+// `symbols` (optional): the passes scanned by earlier calls on the same, unchanged field.
 StatusOr<PositionSection> AssemblePositionSection(const PreparedHeightField &prepared,
-                                                  const std::vector<size_t> &chosen_points);
+                                                  const std::vector<size_t> &chosen_points,
+                                                  TarpSymbolCache *symbols = nullptr);
 
 // The points DecodePositionSection gives for `section` (written whole for `prepared`) with
 // `geometry` parsed from prepared's geometry section, and their heights in `geometry`: from

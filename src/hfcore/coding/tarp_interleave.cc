@@ -1,7 +1,9 @@
 #include "hfcore/coding/tarp_interleave.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -105,49 +107,48 @@ struct PatchDecoder {
   std::vector<uint32_t> refine;
 };
 
-// Builds the states of the patches, in parallel (each touches its own only): zero
-// coefficients (in the caller's buffers where given, which are then moved from), and for
-// the patches with passes the tarp state. `encoder`: the patches without passes get nothing
-// (the encoder reads no reconstruction of theirs; its section without any wavelet data,
-// measured at every cut, then allocates none: 6.5 MB at dragon's peak).
+// Sets up the state of one patch: zero coefficients (in `buffer`'s memory where given, which
+// is then moved from), and for a patch with passes the tarp state.
+void InitDecoder(const WaveletLayout &layout, const TarpPlan &plan, PatchDecoder *decoder,
+                 std::vector<double> *buffer) {
+  PatchDecoder &d = *decoder;
+  // CodingState::since stays empty: the refinement list replaces it.
+  if (buffer != nullptr) d.state.reconstruction = std::move(*buffer);
+  d.state.reconstruction.assign(Cells(layout), 0.0);
+  if (plan.passes <= 0) return;
+  d.state.significant.assign(Cells(layout), 0);
+  d.contexts = std::make_unique<tarp_internal::SignificanceContexts>(layout);
+  d.pending.assign(layout.subbands.size(), 0);
+  d.first_span.assign(layout.subbands.size(), 0);
+  d.spans.clear();
+  for (size_t b = 0; b < layout.subbands.size(); ++b) {
+    const Subband &band = layout.subbands[b];
+    d.first_span[b] = static_cast<uint32_t>(d.spans.size());
+    uint32_t count = 0;
+    for (int y = band.y0; y < band.y0 + band.height; ++y) {
+      const uint8_t *coded = layout.coefficient_mask.data() +
+                             static_cast<size_t>(y) * layout.width + band.x0;
+      int first = band.width, last = -1;
+      for (int c = 0; c < band.width; ++c) {
+        if (coded[c] == 0) continue;
+        ++count;
+        first = std::min(first, c);
+        last = c;
+      }
+      d.spans.emplace_back(last < 0 ? 0 : first, last + 1);
+    }
+    d.pending[b] = count;
+  }
+}
+
+// The decoder's states of the patches, set up in parallel (each touches its own only).
 std::vector<PatchDecoder> MakeDecoders(const std::vector<const WaveletLayout *> &layouts,
                                        const std::vector<TarpPlan> &plans, int threads,
-                                       std::vector<std::vector<double>> *buffers,
-                                       bool encoder = false) {
+                                       std::vector<std::vector<double>> *buffers) {
   std::vector<PatchDecoder> decoders(plans.size());
   ParallelForRange(plans.size(), threads, 8, [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      const WaveletLayout &layout = *layouts[i];
-      PatchDecoder &d = decoders[i];
-      // CodingState::since stays empty: the refinement list replaces it.
-      if (encoder && plans[i].passes <= 0) continue;
-      if (buffers != nullptr) d.state.reconstruction = std::move((*buffers)[i]);
-      d.state.reconstruction.assign(Cells(layout), 0.0);
-      if (plans[i].passes <= 0) continue;
-      d.state.significant.assign(Cells(layout), 0);
-      d.contexts = std::make_unique<tarp_internal::SignificanceContexts>(layout);
-      d.pending.assign(layout.subbands.size(), 0);
-      d.first_span.assign(layout.subbands.size(), 0);
-      d.spans.clear();
-      for (size_t b = 0; b < layout.subbands.size(); ++b) {
-        const Subband &band = layout.subbands[b];
-        d.first_span[b] = static_cast<uint32_t>(d.spans.size());
-        uint32_t count = 0;
-        for (int y = band.y0; y < band.y0 + band.height; ++y) {
-          const uint8_t *coded = layout.coefficient_mask.data() +
-                                 static_cast<size_t>(y) * layout.width + band.x0;
-          int first = band.width, last = -1;
-          for (int c = 0; c < band.width; ++c) {
-            if (coded[c] == 0) continue;
-            ++count;
-            first = std::min(first, c);
-            last = c;
-          }
-          d.spans.emplace_back(last < 0 ? 0 : first, last + 1);
-        }
-        d.pending[b] = count;
-      }
-    }
+    for (size_t i = begin; i < end; ++i)
+      InitDecoder(*layouts[i], plans[i], &decoders[i], buffers ? &(*buffers)[i] : nullptr);
   });
   return decoders;
 }
@@ -370,31 +371,177 @@ Status CheckCoefficients(const std::vector<const WaveletLayout *> &layouts,
 
 }  // namespace
 
+namespace {
+
+// Where one pass's symbols lie in the cache's arrays.
+struct PassSymbols {
+  size_t first_probability = 0, decisions = 0;  // significance decisions
+  size_t first_bit = 0, bits = 0;               // first_bit: a word's first
+};
+
+}  // namespace
+
+// The symbols packed: the probability of each significance decision (clamped, so 16 bits), and
+// every bit in coding order (decisions, the sign after each significant one, refinements),
+// whose probability is then one half. About 1.1 bytes per symbol, not 4 (unpacked, dragon's
+// at 2 bpp raised the encoder's peak by 14 MB). One array of each for all patches, grown on
+// the calling thread only: the scans fill the room made for them (a significance pass makes
+// exactly one decision per position not yet significant), each pass from a word boundary,
+// so that the passes scanned side by side share no word.
+struct TarpSymbolCache::Patches {
+  std::vector<PatchDecoder> scans;  // each patch's state after the passes scanned
+  std::vector<int> scanned;
+  std::vector<std::vector<PassSymbols>> passes;  // per patch, per pass scanned
+  std::vector<uint16_t> probabilities;
+  std::vector<uint64_t> words;
+  // What the states were made from.
+  std::vector<const WaveletLayout *> layouts;
+  std::vector<const double *> coefficients;
+  std::vector<int> max_exponents;
+};
+
+TarpSymbolCache::TarpSymbolCache() = default;
+TarpSymbolCache::~TarpSymbolCache() = default;
+
 StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
     const std::vector<const WaveletLayout *> &layouts,
     const std::vector<const std::vector<double> *> &coefficients,
-    const std::vector<TarpPlan> &plans, int min_exponent, int threads) {
+    const std::vector<TarpPlan> &plans, int min_exponent, int threads, TarpSymbolCache *cache) {
   HF_RETURN_IF_ERROR(CheckCoefficients(layouts, coefficients, plans, "EncodeInterleavedTarp"));
   HF_ASSIGN_OR_RETURN(const std::vector<TarpUnit> order, InterleavedTarpOrder(plans, min_exponent));
-  std::vector<PatchDecoder> scans = MakeDecoders(layouts, plans, threads, nullptr, true);
+  TarpSymbolCache local;
+  TarpSymbolCache &use = cache != nullptr ? *cache : local;
+  const bool keep = cache != nullptr;
+  const size_t n = plans.size();
+  if (use.patches_ == nullptr || use.patches_->scans.size() != n) {
+    use.patches_ = std::make_unique<TarpSymbolCache::Patches>();
+    TarpSymbolCache::Patches &fresh = *use.patches_;
+    fresh.scans.resize(n);
+    fresh.scanned.assign(n, 0);
+    fresh.passes.resize(n);
+    fresh.layouts.assign(n, nullptr);
+    fresh.coefficients.assign(n, nullptr);
+    fresh.max_exponents.assign(n, 0);
+  }
+  TarpSymbolCache::Patches &c = *use.patches_;
+  for (size_t i = 0; i < n; ++i) {
+    if (c.layouts[i] == layouts[i] && c.coefficients[i] == coefficients[i]->data() &&
+        c.max_exponents[i] == plans[i].max_exponent)
+      continue;
+    c.scans[i] = PatchDecoder();
+    c.scanned[i] = 0;
+    c.passes[i].clear();  // its symbols stay in the arrays, unread
+    c.layouts[i] = layouts[i];
+    c.coefficients[i] = coefficients[i]->data();
+    c.max_exponents[i] = plans[i].max_exponent;
+  }
   auto info_of = [&](const TarpUnit &unit) {
     return tarp_internal::PassAt(unit.pass, plans[unit.patch].max_exponent);
   };
-  ArithmeticEncoder encoder;
-  if (ResolveThreadCount(threads) <= 1) {
-    PassScratch scratch(layouts, plans);
-    for (const TarpUnit &unit : order) {
-      ScanUnit(*layouts[unit.patch], coefficients[unit.patch]->data(), info_of(unit),
-               &scans[unit.patch], &scratch,
-               [&](bool bit, uint32_t probability, bool) { encoder.EncodeBit(bit, probability); });
+  // The symbols of the passes this call scans, counted from the coefficients (a position is
+  // significant from the plane of its magnitude's leading bit): the arrays are grown once, to
+  // their size (without a cache, to the largest plane's), before any scan (grown by doubling
+  // they stood up to half empty).
+  std::vector<std::vector<PassSymbols>> counts(n);  // from pass first_counted[p] on
+  const std::vector<int> first_counted = c.scanned;
+  {
+    std::vector<int> last(n, -1);
+    for (const TarpUnit &unit : order)
+      if (unit.pass >= c.scanned[unit.patch]) last[unit.patch] = std::max(last[unit.patch], unit.pass);
+    std::map<int, std::pair<size_t, size_t>> by_plane;  // decisions and words per exponent
+    std::vector<size_t> newly;  // positions significant from plane max_exponent - k
+    for (size_t p = 0; p < n; ++p) {
+      if (last[p] < 0) continue;
+      const int top = plans[p].max_exponent;
+      newly.assign(static_cast<size_t>(top - min_exponent) + 1, 0);
+      size_t coded = 0;
+      const uint8_t *mask = layouts[p]->coefficient_mask.data();
+      const double *values = coefficients[p]->data();
+      for (size_t i = 0; i < Cells(*layouts[p]); ++i) {
+        if (!mask[i]) continue;
+        ++coded;
+        const double magnitude = std::fabs(values[i]);
+        if (!(magnitude >= std::ldexp(1.0, min_exponent))) continue;  // never significant
+        int exponent = 0;
+        std::frexp(magnitude, &exponent);  // magnitude in [2^(exponent - 1), 2^exponent)
+        ++newly[static_cast<size_t>(top - std::min(top, exponent - 1))];
+      }
+      for (int pass = c.scanned[p]; pass <= last[p]; ++pass) {
+        const tarp_internal::PassInfo info = tarp_internal::PassAt(pass, top);
+        size_t above = 0;  // significant before this plane's significance pass
+        for (int e = top; e > info.exponent; --e) above += newly[static_cast<size_t>(top - e)];
+        PassSymbols count;
+        if (info.refinement) {
+          count.bits = above;
+        } else {
+          count.decisions = coded - above;
+          count.bits = count.decisions + newly[static_cast<size_t>(top - info.exponent)];
+        }
+        std::pair<size_t, size_t> &plane = by_plane[keep ? 0 : info.exponent];
+        plane.first += count.decisions;
+        plane.second += (count.bits + 63) / 64;
+        counts[p].push_back(count);
+      }
     }
-    return encoder.Finish();
+    size_t decisions = 0, words = 0;
+    for (const auto &[exponent, plane] : by_plane) {
+      decisions = std::max(decisions, plane.first);
+      words = std::max(words, plane.second);
+    }
+    c.probabilities.reserve(c.probabilities.size() + decisions);
+    c.words.reserve(c.words.size() + words);
   }
-  // A bit plane at a time: its units' symbols (probability << 1 | bit) are found with the
-  // patches side by side, each unit after its patch's earlier ones (the plane's significance
-  // passes, then its refinement passes), and then coded in stream order, the one serial part.
-  // Only a plane's symbols are held, not the stream's (2.6 M for dragon at 2 bpp: 10 MB).
-  std::vector<std::vector<uint32_t>> symbols;
+  // Room for the symbols of a unit about to be scanned (the next pass of its patch: the order
+  // keeps a patch's passes in sequence).
+  auto make_room = [&](const TarpUnit &unit) {
+    const uint32_t p = unit.patch;
+    if (c.scanned[p] == 0) InitDecoder(*layouts[p], plans[p], &c.scans[p], nullptr);
+    const PassSymbols &count = counts[p][static_cast<size_t>(unit.pass - first_counted[p])];
+    PassSymbols room = count;
+    room.first_probability = c.probabilities.size();
+    room.first_bit = 64 * c.words.size();
+    c.probabilities.resize(c.probabilities.size() + count.decisions);
+    c.words.resize(c.words.size() + (count.bits + 63) / 64, 0);
+    c.passes[p].push_back(room);
+  };
+  std::atomic<bool> overflow{false};  // a scan made more symbols than counted: a bug
+  auto scan = [&](const TarpUnit &unit, PassScratch *scratch) {
+    const uint32_t p = unit.patch;
+    PassSymbols &symbols = c.passes[p][unit.pass];
+    const size_t room = symbols.decisions, bit_room = symbols.bits;
+    symbols.decisions = 0;
+    symbols.bits = 0;
+    uint16_t *probabilities = c.probabilities.data() + symbols.first_probability;
+    uint64_t *words = c.words.data() + symbols.first_bit / 64;
+    scratch->Fit(layouts[p]->width);
+    ScanUnit(*layouts[p], coefficients[p]->data(), info_of(unit), &c.scans[p], scratch,
+             [&](bool bit, uint32_t probability, bool raw) {
+               if (!raw) {
+                 if (symbols.decisions == room) {
+                   overflow.store(true, std::memory_order_relaxed);
+                   return;
+                 }
+                 probabilities[symbols.decisions++] =
+                     static_cast<uint16_t>(ClampProbability(probability));
+               }
+               if (symbols.bits == bit_room) {
+                 overflow.store(true, std::memory_order_relaxed);
+                 return;
+               }
+               if (bit) words[symbols.bits / 64] |= uint64_t{1} << (symbols.bits % 64);
+               ++symbols.bits;
+             });
+    ++c.scanned[p];
+  };
+  auto bit_at = [&](size_t k) { return ((c.words[k / 64] >> (k % 64)) & 1u) != 0; };
+  const bool side_by_side = ResolveThreadCount(threads) > 1;
+  PassScratch serial_scratch;
+  ArithmeticEncoder encoder;
+  std::vector<size_t> to_scan;
+  // A bit plane at a time: the units not scanned before (its significance passes, then its
+  // refinement passes) are scanned with the patches side by side, and then the plane's units
+  // are coded in stream order, the one serial part. Without a cache the plane's symbols are
+  // let go after it.
   for (size_t group = 0; group < order.size();) {
     const int exponent = info_of(order[group]).exponent;
     size_t end = group;
@@ -402,28 +549,47 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
     size_t significance_end = group;
     while (significance_end < end && !info_of(order[significance_end]).refinement)
       ++significance_end;
-    symbols.resize(end - group);
     auto scan_units = [&](size_t first, size_t last) {
+      to_scan.clear();
+      for (size_t k = first; k < last; ++k) {
+        if (order[k].pass < c.scanned[order[k].patch]) continue;
+        make_room(order[k]);
+        to_scan.push_back(k);
+      }
+      if (!side_by_side) {
+        for (size_t k : to_scan) scan(order[k], &serial_scratch);
+        return;
+      }
       ParallelForLargestFirst(
-          last - first, threads,
-          [&](size_t k) { return Cells(*layouts[order[first + k].patch]); },
-          [&](size_t k) {
-            const TarpUnit &unit = order[first + k];
-            std::vector<uint32_t> &out = symbols[first + k - group];
-            out.clear();
-            // One per thread, as wide as the widest patch it has scanned.
-            thread_local PassScratch scratch;
-            scratch.Fit(layouts[unit.patch]->width);
-            ScanUnit(*layouts[unit.patch], coefficients[unit.patch]->data(), info_of(unit),
-                     &scans[unit.patch], &scratch, [&](bool bit, uint32_t probability, bool) {
-                       out.push_back(ClampProbability(probability) << 1 | (bit ? 1u : 0u));
-                     });
+          to_scan.size(), threads, [&](size_t j) { return Cells(*layouts[order[to_scan[j]].patch]); },
+          [&](size_t j) {
+            thread_local PassScratch scratch;  // one per thread, as wide as its widest patch
+            scan(order[to_scan[j]], &scratch);
           });
     };
     scan_units(group, significance_end);
     scan_units(significance_end, end);
+    if (overflow.load()) return InternalError("EncodeInterleavedTarp: more symbols than counted");
     for (size_t u = group; u < end; ++u) {
-      for (const uint32_t s : symbols[u - group]) encoder.EncodeBit((s & 1u) != 0, s >> 1);
+      const TarpUnit &unit = order[u];
+      const PassSymbols &symbols = c.passes[unit.patch][unit.pass];
+      size_t bit = symbols.first_bit;
+      if (info_of(unit).refinement) {
+        for (const size_t last = bit + symbols.bits; bit < last; ++bit)
+          encoder.EncodeBit(bit_at(bit), kProbabilityHalf);
+        continue;
+      }
+      // A decision, and the sign after a significant one.
+      const uint16_t *probabilities = c.probabilities.data() + symbols.first_probability;
+      for (size_t k = 0; k < symbols.decisions; ++k) {
+        const bool significant = bit_at(bit++);
+        encoder.EncodeBit(significant, probabilities[k]);
+        if (significant) encoder.EncodeBit(bit_at(bit++), kProbabilityHalf);
+      }
+    }
+    if (!keep) {
+      c.probabilities.clear();
+      c.words.clear();
     }
     group = end;
   }

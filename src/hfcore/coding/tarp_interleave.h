@@ -18,6 +18,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "hfcore/coding/wavelet.h"
@@ -45,14 +46,37 @@ StatusOr<std::vector<TarpUnit>> InterleavedTarpOrder(const std::vector<TarpPlan>
 uint64_t TarpCellPasses(const std::vector<const WaveletLayout *> &layouts,
                         const std::vector<TarpPlan> &plans);
 
+// The symbols of every patch's passes scanned so far, kept across EncodeInterleavedTarp calls
+// on the same layouts and coefficients: a cut's budget attempts code mostly the same passes
+// again, and then only the arithmetic coding is repeated (the scans were nine tenths of a
+// stream's encoding). 4 bytes per symbol coded; a patch whose layout, coefficients or e_max
+// differ from the last call's is scanned again.
+class TarpSymbolCache {
+ public:
+  TarpSymbolCache();
+  ~TarpSymbolCache();
+  TarpSymbolCache(const TarpSymbolCache &) = delete;
+  TarpSymbolCache &operator=(const TarpSymbolCache &) = delete;
+  struct Patches;  // tarp_interleave.cc
+
+ private:
+  friend StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
+      const std::vector<const WaveletLayout *> &, const std::vector<const std::vector<double> *> &,
+      const std::vector<TarpPlan> &, int, int, TarpSymbolCache *);
+  std::unique_ptr<Patches> patches_;
+};
+
 // Codes plans[i].passes passes of patch i, whose W x H Mallat coefficients are
 // coefficients[i] and whose e_max is plans[i].max_exponent (EncodeTarp's, for the same
 // coefficients), into one stream. With `threads` != 1 (<= 0: all cores) each bit plane's
 // symbols are found with the patches side by side and then coded in order: the same bytes.
+// `cache` (optional): symbols scanned by earlier calls, and kept for later ones; without it
+// only a bit plane's symbols are held at a time. The bytes are the same either way.
 StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
     const std::vector<const WaveletLayout *> &layouts,
     const std::vector<const std::vector<double> *> &coefficients,
-    const std::vector<TarpPlan> &plans, int min_exponent, int threads = 1);
+    const std::vector<TarpPlan> &plans, int min_exponent, int threads = 1,
+    TarpSymbolCache *cache = nullptr);
 
 struct InterleavedTarpDecoding {
   std::vector<std::vector<double>> coefficients;  // per patch: W x H, 0 where not coded
