@@ -576,8 +576,11 @@ StatusOr<PositionSection> AllocatePositions(const PreparedHeightField &prepared,
         bool saturated = true;
         for (size_t i = 0; i < n; ++i)
           saturated = saturated && a.chosen[i] + 1 >= prepared.encodings[i].points.size();
-        HF_ASSIGN_OR_RETURN(PositionSection s,
-                            AssemblePositionSection(prepared, chosen_from(a), &symbols));
+        // A saturated attempt that fits is the last, and one of every pass is the largest: its
+        // symbols are not kept (the 8 M-point sphere at 2 bpp codes every pass in one attempt;
+        // kept, they were 21 bytes per input point at the encoder's peak).
+        HF_ASSIGN_OR_RETURN(PositionSection s, AssemblePositionSection(prepared, chosen_from(a),
+                                                                       saturated ? nullptr : &symbols));
         s.lambda = a.lambda;
         const double size = static_cast<double>(s.bytes.size());
         s.overhead_bytes = size - budget / 8.0;

@@ -2,6 +2,8 @@
 #ifndef HFCORE_HEAP_H_
 #define HFCORE_HEAP_H_
 
+#include <cstddef>
+
 namespace hf {
 
 // glibc keeps freed heap pages resident until a trim: after a phase that made and freed much,
@@ -18,6 +20,29 @@ void ReleaseFreeHeap();
 // decoder keeps the default. The library never calls it: an application embedding hfdraco
 // keeps its own allocator settings.
 void UseOneHeapArena();
+
+// Memory straight from the system's pages (mmap), not from the heap, for large short-lived
+// buffers: freed, they leave no hole among the heap's longer-lived blocks, and glibc's
+// threshold for mapping large blocks stays where it was (the interleaved tarp's symbols, a
+// few MB made and freed at every cut, varied dragon's encoder peak by 7 MB from run to run
+// when they came from the heap). Elsewhere than on a POSIX system (and in WebAssembly) from
+// the heap.
+void *AllocatePages(size_t bytes);
+void FreePages(void *memory, size_t bytes);
+
+template <typename T>
+struct PageAllocator {
+  using value_type = T;
+  PageAllocator() = default;
+  template <typename U>
+  PageAllocator(const PageAllocator<U> &) {}
+  T *allocate(size_t n) { return static_cast<T *>(AllocatePages(n * sizeof(T))); }
+  void deallocate(T *p, size_t n) { FreePages(p, n * sizeof(T)); }
+  template <typename U>
+  bool operator==(const PageAllocator<U> &) const { return true; }
+  template <typename U>
+  bool operator!=(const PageAllocator<U> &) const { return false; }
+};
 
 }  // namespace hf
 

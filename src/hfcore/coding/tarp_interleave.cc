@@ -11,6 +11,7 @@
 #include "hfcore/coding/arithmetic_encoder.h"
 #include "hfcore/coding/grid.h"
 #include "hfcore/coding/tarp_model.h"
+#include "hfcore/heap.h"
 #include "hfcore/parallel.h"
 
 namespace hf {
@@ -375,25 +376,34 @@ namespace {
 
 // Where one pass's symbols lie in the cache's arrays.
 struct PassSymbols {
+  size_t segment = 0;                           // of the cache's
   size_t first_probability = 0, decisions = 0;  // significance decisions
   size_t first_bit = 0, bits = 0;               // first_bit: a word's first
+};
+
+// The symbols one call scanned (without a cache, a bit plane's), in memory of their own
+// (heap.h): a call's symbols are counted before it scans, so a segment is made at its size and
+// never grows (grown, it was copied and stood twice for a moment: 4.6 MB at dragon's peak).
+struct SymbolSegment {
+  std::vector<uint16_t, PageAllocator<uint16_t>> probabilities;
+  std::vector<uint64_t, PageAllocator<uint64_t>> words;
+  bool Bit(size_t k) const { return ((words[k / 64] >> (k % 64)) & 1u) != 0; }
 };
 
 }  // namespace
 
 // The symbols packed: the probability of each significance decision (clamped, so 16 bits), and
 // every bit in coding order (decisions, the sign after each significant one, refinements),
-// whose probability is then one half. About 1.1 bytes per symbol, not 4 (unpacked, dragon's
-// at 2 bpp raised the encoder's peak by 14 MB). One array of each for all patches, grown on
-// the calling thread only: the scans fill the room made for them (a significance pass makes
-// exactly one decision per position not yet significant), each pass from a word boundary,
-// so that the passes scanned side by side share no word.
+// whose probability is then one half: 2 bytes per decision and a bit per symbol, not 4 bytes
+// per symbol (unpacked, dragon's at 2 bpp raised the encoder's peak by 14 MB). Filled on the
+// scanning threads in the room the calling thread made for them (a significance pass makes
+// exactly one decision per position not yet significant), each pass from a word boundary, so
+// that the passes scanned side by side share no word.
 struct TarpSymbolCache::Patches {
   std::vector<PatchDecoder> scans;  // each patch's state after the passes scanned
   std::vector<int> scanned;
   std::vector<std::vector<PassSymbols>> passes;  // per patch, per pass scanned
-  std::vector<uint16_t> probabilities;
-  std::vector<uint64_t> words;
+  std::vector<SymbolSegment> segments;
   // What the states were made from.
   std::vector<const WaveletLayout *> layouts;
   std::vector<const double *> coefficients;
@@ -488,20 +498,25 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
       decisions = std::max(decisions, plane.first);
       words = std::max(words, plane.second);
     }
-    c.probabilities.reserve(c.probabilities.size() + decisions);
-    c.words.reserve(c.words.size() + words);
+    if (keep || c.segments.empty()) c.segments.emplace_back();
+    c.segments.back().probabilities.reserve(decisions);
+    c.segments.back().words.reserve(words);
   }
   // Room for the symbols of a unit about to be scanned (the next pass of its patch: the order
   // keeps a patch's passes in sequence).
   auto make_room = [&](const TarpUnit &unit) {
     const uint32_t p = unit.patch;
+    // The state is set up here, on the calling thread: set up on the threads that scan, the
+    // encoder's peak varied from run to run by up to 7 MB (dragon at 2 bpp).
     if (c.scanned[p] == 0) InitDecoder(*layouts[p], plans[p], &c.scans[p], nullptr);
     const PassSymbols &count = counts[p][static_cast<size_t>(unit.pass - first_counted[p])];
     PassSymbols room = count;
-    room.first_probability = c.probabilities.size();
-    room.first_bit = 64 * c.words.size();
-    c.probabilities.resize(c.probabilities.size() + count.decisions);
-    c.words.resize(c.words.size() + (count.bits + 63) / 64, 0);
+    SymbolSegment &segment = c.segments.back();
+    room.segment = c.segments.size() - 1;
+    room.first_probability = segment.probabilities.size();
+    room.first_bit = 64 * segment.words.size();
+    segment.probabilities.resize(segment.probabilities.size() + count.decisions);
+    segment.words.resize(segment.words.size() + (count.bits + 63) / 64, 0);
     c.passes[p].push_back(room);
   };
   std::atomic<bool> overflow{false};  // a scan made more symbols than counted: a bug
@@ -511,8 +526,9 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
     const size_t room = symbols.decisions, bit_room = symbols.bits;
     symbols.decisions = 0;
     symbols.bits = 0;
-    uint16_t *probabilities = c.probabilities.data() + symbols.first_probability;
-    uint64_t *words = c.words.data() + symbols.first_bit / 64;
+    SymbolSegment &segment = c.segments[symbols.segment];
+    uint16_t *probabilities = segment.probabilities.data() + symbols.first_probability;
+    uint64_t *words = segment.words.data() + symbols.first_bit / 64;
     scratch->Fit(layouts[p]->width);
     ScanUnit(*layouts[p], coefficients[p]->data(), info_of(unit), &c.scans[p], scratch,
              [&](bool bit, uint32_t probability, bool raw) {
@@ -533,7 +549,6 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
              });
     ++c.scanned[p];
   };
-  auto bit_at = [&](size_t k) { return ((c.words[k / 64] >> (k % 64)) & 1u) != 0; };
   const bool side_by_side = ResolveThreadCount(threads) > 1;
   PassScratch serial_scratch;
   ArithmeticEncoder encoder;
@@ -573,23 +588,24 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
     for (size_t u = group; u < end; ++u) {
       const TarpUnit &unit = order[u];
       const PassSymbols &symbols = c.passes[unit.patch][unit.pass];
+      const SymbolSegment &segment = c.segments[symbols.segment];
       size_t bit = symbols.first_bit;
       if (info_of(unit).refinement) {
         for (const size_t last = bit + symbols.bits; bit < last; ++bit)
-          encoder.EncodeBit(bit_at(bit), kProbabilityHalf);
+          encoder.EncodeBit(segment.Bit(bit), kProbabilityHalf);
         continue;
       }
       // A decision, and the sign after a significant one.
-      const uint16_t *probabilities = c.probabilities.data() + symbols.first_probability;
+      const uint16_t *probabilities = segment.probabilities.data() + symbols.first_probability;
       for (size_t k = 0; k < symbols.decisions; ++k) {
-        const bool significant = bit_at(bit++);
+        const bool significant = segment.Bit(bit++);
         encoder.EncodeBit(significant, probabilities[k]);
-        if (significant) encoder.EncodeBit(bit_at(bit++), kProbabilityHalf);
+        if (significant) encoder.EncodeBit(segment.Bit(bit++), kProbabilityHalf);
       }
     }
     if (!keep) {
-      c.probabilities.clear();
-      c.words.clear();
+      c.segments.back().probabilities.clear();
+      c.segments.back().words.clear();
     }
     group = end;
   }
