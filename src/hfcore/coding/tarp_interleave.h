@@ -48,9 +48,10 @@ uint64_t TarpCellPasses(const std::vector<const WaveletLayout *> &layouts,
 
 // The symbols of every patch's passes scanned so far, kept across EncodeInterleavedTarp calls
 // on the same layouts and coefficients: a cut's budget attempts code mostly the same passes
-// again, and then only the arithmetic coding is repeated (the scans were nine tenths of a
-// stream's encoding). 4 bytes per symbol coded; a patch whose layout, coefficients or e_max
-// differ from the last call's is scanned again.
+// again, and then only the arithmetic coding is repeated (the scans took seven eighths of a
+// stream's encoding CPU). 2 bytes per significance decision and a bit per symbol. A patch is
+// scanned again where its layout's or coefficients' address or its e_max differ from the last
+// call's: the caller keeps them unchanged while the cache is in use.
 class TarpSymbolCache {
  public:
   TarpSymbolCache();
