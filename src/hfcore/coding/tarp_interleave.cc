@@ -370,11 +370,7 @@ Status CheckCoefficients(const std::vector<const WaveletLayout *> &layouts,
   return Status::Ok();
 }
 
-}  // namespace
-
-namespace {
-
-// Where one pass's symbols lie in the cache's arrays.
+// Where one pass's symbols lie in the cache's segments.
 struct PassSymbols {
   size_t segment = 0;                           // of the cache's
   size_t first_probability = 0, decisions = 0;  // significance decisions
@@ -449,9 +445,8 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
     return tarp_internal::PassAt(unit.pass, plans[unit.patch].max_exponent);
   };
   // The symbols of the passes this call scans, counted from the coefficients (a position is
-  // significant from the plane of its magnitude's leading bit): the arrays are grown once, to
-  // their size (without a cache, to the largest plane's), before any scan (grown by doubling
-  // they stood up to half empty).
+  // significant from the plane of its magnitude's leading bit): the call's segment is made at
+  // their size (without a cache, the largest plane's) before any scan.
   std::vector<std::vector<PassSymbols>> counts(n);  // from pass first_counted[p] on
   const std::vector<int> first_counted = c.scanned;
   {
@@ -506,8 +501,8 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
   // keeps a patch's passes in sequence).
   auto make_room = [&](const TarpUnit &unit) {
     const uint32_t p = unit.patch;
-    // The state is set up here, on the calling thread: set up on the threads that scan, the
-    // encoder's peak varied from run to run by up to 7 MB (dragon at 2 bpp).
+    // Set up here, on the calling thread, at most once per patch and call: a small part of
+    // the pass it is set up for.
     if (c.scanned[p] == 0) InitDecoder(*layouts[p], plans[p], &c.scans[p], nullptr);
     const PassSymbols &count = counts[p][static_cast<size_t>(unit.pass - first_counted[p])];
     PassSymbols room = count;
