@@ -30,6 +30,7 @@ set(HFDRACO_DECODER_SOURCES
   ${hf}/types.cc
   ${hf}/patch.cc
   ${hf}/parallel.cc
+  ${hf}/heap.cc
   ${hf}/decoder.cc
   ${hf}/colour_decoder.cc
   ${hf}/colour_space.cc
