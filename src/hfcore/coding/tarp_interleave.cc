@@ -455,6 +455,7 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
       if (unit.pass >= c.scanned[unit.patch]) last[unit.patch] = std::max(last[unit.patch], unit.pass);
     std::map<int, std::pair<size_t, size_t>> by_plane;  // decisions and words per exponent
     std::vector<size_t> newly;  // positions significant from plane max_exponent - k
+    const double smallest = std::ldexp(1.0, min_exponent);
     for (size_t p = 0; p < n; ++p) {
       if (last[p] < 0) continue;
       const int top = plans[p].max_exponent;
@@ -466,7 +467,7 @@ StatusOr<std::vector<uint8_t>> EncodeInterleavedTarp(
         if (!mask[i]) continue;
         ++coded;
         const double magnitude = std::fabs(values[i]);
-        if (!(magnitude >= std::ldexp(1.0, min_exponent))) continue;  // never significant
+        if (!(magnitude >= smallest)) continue;  // never significant
         int exponent = 0;
         std::frexp(magnitude, &exponent);  // magnitude in [2^(exponent - 1), 2^exponent)
         ++newly[static_cast<size_t>(top - std::min(top, exponent - 1))];
