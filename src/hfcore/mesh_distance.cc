@@ -379,15 +379,16 @@ MeshClosestPoint TriangleMeshDistance::ClosestPointNear(const Vec3 &q, uint32_t 
 namespace {
 
 // Whether the segment origin + t * direction, t in [t_min, t_max], meets the box (slab test;
-// the float box is already rounded outwards).
-bool SegmentMeetsBox(const Vec3 &origin, const Vec3 &direction, double t_min, double t_max,
-                     const float *lo, const float *hi) {
+// the float box is already rounded outwards). `inverse`: 1 / direction, per axis (made once
+// per line: three divisions per node were a third of the resampling's crossings).
+bool SegmentMeetsBox(const Vec3 &origin, const Vec3 &direction, const Vec3 &inverse,
+                     double t_min, double t_max, const float *lo, const float *hi) {
   for (int k = 0; k < 3; ++k) {
     if (direction[k] == 0.0) {
       if (origin[k] < lo[k] || origin[k] > hi[k]) return false;
       continue;
     }
-    const double inv = 1.0 / direction[k];
+    const double inv = inverse[k];
     double t0 = (lo[k] - origin[k]) * inv, t1 = (hi[k] - origin[k]) * inv;
     if (t0 > t1) std::swap(t0, t1);
     t_min = std::max(t_min, t0);
@@ -408,12 +409,14 @@ void TriangleMeshDistance::LineHits(const Vec3 &origin, const Vec3 &direction, d
   // Möller–Trumbore with a relative tolerance on the barycentric bounds, so that a line
   // through a shared edge is not lost between its two faces by rounding.
   constexpr double kEdgeSlack = 1e-12;
+  const Vec3 inverse(1.0 / direction[0], 1.0 / direction[1], 1.0 / direction[2]);
+  const double direction_norm = direction.norm();
   uint32_t stack[128];
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
     const Node &node = nodes_[stack[--top]];
-    if (!SegmentMeetsBox(origin, direction, t_min, t_max, node.lo, node.hi)) continue;
+    if (!SegmentMeetsBox(origin, direction, inverse, t_min, t_max, node.lo, node.hi)) continue;
     if (node.count == 0) {
       stack[top++] = node.first;
       stack[top++] = static_cast<uint32_t>(&node - nodes_.data()) + 1;
@@ -425,7 +428,7 @@ void TriangleMeshDistance::LineHits(const Vec3 &origin, const Vec3 &direction, d
       const double det = tri.ab.dot(p);
       const Vec3 normal = tri.ab.cross(tri.ac);
       // Parallel to the plane (within rounding): the line grazes or misses the face.
-      if (!(std::abs(det) > 1e-12 * normal.norm() * direction.norm())) continue;
+      if (!(std::abs(det) > 1e-12 * normal.norm() * direction_norm)) continue;
       const double inv = 1.0 / det;
       const Vec3 s = origin - tri.a;
       const double u = s.dot(p) * inv;
