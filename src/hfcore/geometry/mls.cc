@@ -372,9 +372,17 @@ void MlsSurface::GatherNeighbours(const Vec3 &centre, size_t wanted, Scratch *sc
       const uint32_t index = candidates[j].index;
       nb[j] = Neighbour{index, (points_[index] - centre).squaredNorm()};
     }
-    std::sort(nb.begin(), nb.end(), [](const Neighbour &a, const Neighbour &b) {
+    // The candidates are nearest first from the old centre, so nearly in order from the new:
+    // an insertion sort (the same order as any sort, the index breaking ties).
+    const auto before = [](const Neighbour &a, const Neighbour &b) {
       return a.sq_dist < b.sq_dist || (a.sq_dist == b.sq_dist && a.index < b.index);
-    });
+    };
+    for (size_t j = 1; j < nb.size(); ++j) {
+      const Neighbour moving = nb[j];
+      size_t k = j;
+      for (; k > 0 && before(moving, nb[k - 1]); --k) nb[k] = nb[k - 1];
+      nb[k] = moving;
+    }
     if (nb.size() > wanted) nb.resize(wanted);
     if (scratch->candidates_complete ||
         (nb.size() == wanted &&
