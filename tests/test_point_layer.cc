@@ -223,6 +223,68 @@ TEST(PointLayerPatches, DroppedPatchesLeaveAValidSection) {
   EXPECT_LT(worst, 1e-5);
 }
 
+// The uncovered points of a set without some patches, from the full set's: the same as a
+// search of the subset (the trials' dropped small patches).
+TEST(PointLayerPatches, UncoveredPointsWithoutSomePatchesAreTheSubsetsOwn) {
+  const hftest::SampledSurface torus = hftest::SampleTorus(1.0, 0.35, 0.05);
+  hf::CodecOptions options;
+  auto prepared = hf::PrepareHeightField(torus.points, &torus.normals, options);
+  ASSERT_TRUE(prepared.ok()) << prepared.status().message();
+  const hf::PreparedHeightField &full = prepared.value();
+  const size_t n = full.patches.patches.size();
+  ASSERT_GE(n, 4u);
+  hf::PointList input = torus.points;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int i = 0; i < 300; ++i) input.emplace_back(u(rng), u(rng), 0.5 * u(rng));
+  std::vector<uint32_t> full_patch_of_point;
+  const hf::PointList full_resampled = hf::ReconstructPoints(full.patches, &full_patch_of_point);
+  uint32_t largest = 0;
+  for (const hf::Patch &p : full.patches.patches) largest = std::max(largest, p.source_points);
+  const hf::UncoveredPoints found = hf::FindUncoveredPoints(
+      input, full.patches, full_resampled, full_patch_of_point, 2, largest);
+  ASSERT_FALSE(found.near_tracked.empty());
+  for (const std::vector<size_t> &dropped :
+       std::vector<std::vector<size_t>>{{1}, {0, 2}, {1, n - 1}}) {
+    std::vector<uint8_t> drop(n, 0);
+    for (size_t i : dropped) drop[i] = 1;
+    auto reduced = hf::DropPatches(full, drop);
+    ASSERT_TRUE(reduced.ok()) << reduced.status().message();
+    std::vector<uint32_t> patch_of_point;
+    const hf::PointList resampled = hf::ReconstructPoints(reduced.value().patches, &patch_of_point);
+    const hf::UncoveredPoints direct = hf::FindUncoveredPoints(
+        input, reduced.value().patches, resampled, patch_of_point, 2);
+    for (int threads : {1, 2}) {
+      auto without = hf::FindUncoveredPointsWithout(input, full.patches, found, drop,
+                                                    reduced.value().patches, resampled,
+                                                    patch_of_point, threads);
+      ASSERT_TRUE(without.ok()) << without.status().message();
+      const auto &a = direct.points, &b = without.value().points;
+      ASSERT_EQ(a.size(), b.size()) << "dropped " << dropped[0];
+      for (size_t k = 0; k < a.size(); ++k) {
+        EXPECT_EQ(a[k].index, b[k].index);
+        EXPECT_EQ(a[k].sq_dist, b[k].sq_dist);
+        EXPECT_EQ(a[k].cell, b[k].cell);
+      }
+    }
+    // More uncovered points than with every patch: the dropped patches' own.
+    EXPECT_GT(direct.points.size(), found.points.size());
+  }
+  // A dropped patch the full search did not track: an error, not a wrong answer.
+  const hf::UncoveredPoints untracked =
+      hf::FindUncoveredPoints(input, full.patches, full_resampled, full_patch_of_point, 2);
+  std::vector<uint8_t> drop(n, 0);
+  drop[1] = 1;
+  auto reduced = hf::DropPatches(full, drop);
+  ASSERT_TRUE(reduced.ok());
+  std::vector<uint32_t> patch_of_point;
+  const hf::PointList resampled = hf::ReconstructPoints(reduced.value().patches, &patch_of_point);
+  EXPECT_FALSE(hf::FindUncoveredPointsWithout(input, full.patches, untracked, drop,
+                                              reduced.value().patches, resampled, patch_of_point,
+                                              2)
+                   .ok());
+}
+
 }  // namespace
 
 // ChoosePointLayer (hfcore/point_layer.h): over its byte cap the layer first takes coarser

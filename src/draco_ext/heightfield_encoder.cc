@@ -841,12 +841,35 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   std::vector<UncoveredMemo> uncovered_memos;  // of the fields in use (each assigned once)
   if (pass.prepared != nullptr && pass.memo != nullptr && pass.memo->have_uncovered)
     uncovered_memos.push_back({pass.prepared, pass.memo->uncovered});
-  auto uncovered_of = [&](const hf::PreparedHeightField *p) -> const hf::UncoveredPoints & {
+  // The trials' patch sets without small patches: `full`'s patches but those flagged (the set
+  // in `dropped_from_full[k].first`).
+  std::vector<std::pair<const hf::PreparedHeightField *, std::vector<uint8_t>>> dropped_from_full;
+  // Small patches (up to this many source points) may go to the point layer in the trials.
+  constexpr uint32_t kMaxDroppedPatchPoints = 256;
+  auto uncovered_of = [&](const hf::PreparedHeightField *p)
+      -> draco::StatusOr<const hf::UncoveredPoints *> {
     for (const UncoveredMemo &m : uncovered_memos)
-      if (m.prepared == p) return m.uncovered;
+      if (m.prepared == p) return &m.uncovered;
+    // A set without some of full's small patches: only the input points nearest to those
+    // are searched again (of dragon's 437,645 at 2 bpp, a few thousand).
+    if (p != &full)
+      for (const auto &[set, drop] : dropped_from_full) {
+        if (set != p) continue;
+        const hf::UncoveredPoints *all = nullptr;
+        for (const UncoveredMemo &m : uncovered_memos)
+          if (m.prepared == &full) all = &m.uncovered;
+        if (all == nullptr) break;
+        auto found_or = hf::FindUncoveredPointsWithout(points, full.patches, *all, drop,
+                                                       p->patches, resampled, patch_of_point,
+                                                       options.threads);
+        if (!found_or.ok()) return ToDracoStatus(found_or.status());
+        uncovered_memos.push_back({p, std::move(found_or).value()});
+        return &uncovered_memos.back().uncovered;
+      }
     uncovered_memos.push_back(
-        {p, hf::FindUncoveredPoints(points, p->patches, resampled, patch_of_point, options.threads)});
-    return uncovered_memos.back().uncovered;
+        {p, hf::FindUncoveredPoints(points, p->patches, resampled, patch_of_point, options.threads,
+                                    p == &full ? kMaxDroppedPatchPoints : 0)});
+    return &uncovered_memos.back().uncovered;
   };
   auto use_patches = [&](const hf::PreparedHeightField *p) -> draco::Status {
     prepared = p;
@@ -856,8 +879,7 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     if (!geometry_or.ok()) return ToDracoStatus(geometry_or.status());
     geometry = std::move(geometry_or).value();
     resampled = hf::ReconstructPoints(p->patches, &patch_of_point);
-    uncovered_of(p);
-    return draco::OkStatus();
+    return uncovered_of(p).status();
   };
   DRACO_RETURN_IF_ERROR(use_patches(&full));
 
@@ -985,7 +1007,8 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     const size_t max_bytes = lossless || quality_target
                                  ? SIZE_MAX
                                  : static_cast<size_t>(0.5 * position_budget);
-    auto layer_or = hf::ChoosePointLayer(prepared->stream, points, uncovered_of(prepared),
+    DRACO_ASSIGN_OR_RETURN(const hf::UncoveredPoints *uncovered, uncovered_of(prepared));
+    auto layer_or = hf::ChoosePointLayer(prepared->stream, points, *uncovered,
                                          lossless ? 0.0 : section.lambda, max_bytes, step_offset);
     if (!layer_or.ok()) return ToDracoStatus(layer_or.status());
     return std::move(layer_or).value();
@@ -1101,7 +1124,6 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
     // cost (ratio 1); then, if that was better than all patches, those below 1.3 times it,
     // 1.3^2 times, ... while each is better, else below 0.7 times, 0.7^2, ... (autzen_lidar
     // at 1 bpp is best at 1.3^4: E_rms 9.49 with all, 7.50 with 400 dropped).
-    constexpr uint32_t kMaxDroppedPatchPoints = 256;
     constexpr int kMaxDropAttempts = 7;
     const double step = std::ldexp(1.0, hf::LayerStepExponent(lambda, full.stream));
     const double layer_bits_per_point =
@@ -1159,6 +1181,11 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       auto reduced_or = hf::DropPatches(full, drop);
       if (!reduced_or.ok()) return ToDracoStatus(reduced_or.status());
       *slot = std::move(reduced_or).value();
+      dropped_from_full.erase(
+          std::remove_if(dropped_from_full.begin(), dropped_from_full.end(),
+                         [&](const auto &d) { return d.first == slot; }),
+          dropped_from_full.end());
+      dropped_from_full.push_back({slot, drop});
       DRACO_RETURN_IF_ERROR(use_patches(slot));
       layer = no_layer;
       DRACO_RETURN_IF_ERROR(cut());
@@ -1267,8 +1294,10 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
       Outcome all_levels = keep();
       leveled = std::move(levels_or).value();
       // The same patches (only their levels differ): the same uncovered points.
-      hf::UncoveredPoints same_uncovered = uncovered_of(prepared);
-      uncovered_memos.push_back({&leveled, std::move(same_uncovered)});
+      DRACO_ASSIGN_OR_RETURN(const hf::UncoveredPoints *same_uncovered, uncovered_of(prepared));
+      hf::UncoveredPoints copy;  // copied before the memos may move; no drops follow
+      copy.points = same_uncovered->points;
+      uncovered_memos.push_back({&leveled, std::move(copy)});
       DRACO_RETURN_IF_ERROR(use_patches(&leveled));
       DRACO_RETURN_IF_ERROR(cut());
       const double fewer_error = by_measure ? measure() : height_error();
@@ -1468,7 +1497,8 @@ draco::Status EncodeWithInput(const draco::PointCloud &input, const EncoderInput
   }
   if (decoded_out) *decoded_out = std::move(decoded_points);
   if (pass.memo_out != nullptr) {
-    pass.memo_out->uncovered = uncovered_of(&full);
+    DRACO_ASSIGN_OR_RETURN(const hf::UncoveredPoints *uncovered, uncovered_of(&full));
+    pass.memo_out->uncovered = *uncovered;
     pass.memo_out->have_uncovered = true;
     for (AllocationMemo &m : allocations)
       if (m.prepared == &full) pass.memo_out->cuts.emplace_back(m.budget, std::move(m.section));

@@ -19,65 +19,161 @@ int LayerStepExponent(double lambda, const StreamHeader &stream) {
   return static_cast<int>(std::max(-128.0, std::min(127.0, e)));
 }
 
-UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patches,
-                                    const PointList &resampled,
-                                    const std::vector<uint32_t> &patch_of_point, int threads) {
-  // Candidates: farther than a cell from the nearest patch point. Collected per block of
-  // input points and joined in order: no per-input-point array stands beside the surface
-  // below or the encoder's decoded points (17 bytes per input point were a grid-search
-  // candidate's peak, dragon at 2 bpp).
-  UncoveredPoints out;
-  std::vector<UncoveredPoints::Point> &uncovered = out.points;
-  // The decoded points' MLS surface below (its spacings made for the projections it serves),
-  // whose k-d tree serves the nearest patch points too: one tree of them, not two.
-  std::unique_ptr<MlsSurface> surface;
-  if (resampled.size() >= 8) {
-    MlsOptions mls = MetricsOptions().mls;
-    mls.spacing_on_demand = true;  // for a few projections
-    surface = std::make_unique<MlsSurface>(resampled, mls);
-  }
-  if (resampled.empty()) {
-    for (size_t i = 0; i < input.size(); ++i)
-      uncovered.push_back({static_cast<uint32_t>(i), 0.0, 0.0});
-  } else {
-    constexpr size_t kBlock = 4096;
-    std::vector<std::vector<UncoveredPoints::Point>> blocks((input.size() + kBlock - 1) / kBlock);
-    std::unique_ptr<KdTree3> own_tree;
-    if (surface == nullptr) own_tree = std::make_unique<KdTree3>(resampled);
-    const KdTree3 &tree = surface != nullptr ? surface->tree() : *own_tree;
-    ParallelFor(blocks.size(), threads, [&](size_t b) {
-      const size_t end = std::min(input.size(), (b + 1) * kBlock);
-      for (size_t i = b * kBlock; i < end; ++i) {
-        const Neighbour nb = tree.Nearest(input[i]);
-        const double h = patches.patches[patch_of_point[nb.index]].frame.cell_size;
-        if (nb.sq_dist > h * h) blocks[b].push_back({static_cast<uint32_t>(i), nb.sq_dist, h});
-      }
-    });
-    for (const auto &block : blocks) uncovered.insert(uncovered.end(), block.begin(), block.end());
-  }
+namespace {
+
+// The second test of FindUncoveredPoints: a candidate within a cell of the decoded points'
+// MLS surface (`surface`, of the resampled points) is carried after all.
+void SpareCandidatesNearSurface(const PointList &input, const PatchSet &patches,
+                                const MlsSurface &surface,
+                                const std::vector<uint32_t> &patch_of_point, int threads,
+                                std::vector<UncoveredPoints::Point> *uncovered) {
   // What leaving a point out costs is its distance to the surface the decoded points define
   // (their MLS surface, as the metrics measure it), not to the nearest of them: across a gap
   // between cells, a tilted grid or a hole the surface spans anyway, that is much less. A
   // projection counts only where it lands among the decoded points (within two cells of one):
   // far from them the fit extrapolates a surface that nothing decodes to. A candidate within
   // a cell of that surface is carried by the patches after all.
-  if (!uncovered.empty() && surface != nullptr) {
-    const KdTree3 &tree = surface->tree();
-    ParallelFor(uncovered.size(), threads, [&](size_t k) {
-      const Vec3 &q = input[uncovered[k].index];
-      const MlsProjection proj = surface->Project(q);
-      if (!proj.ok) return;
-      const Neighbour nb = tree.Nearest(proj.point);
-      const double h = patches.patches[patch_of_point[nb.index]].frame.cell_size;
-      if (nb.sq_dist > 4.0 * h * h) return;
-      uncovered[k].sq_dist = std::min(uncovered[k].sq_dist, (proj.point - q).squaredNorm());
-    });
-    uncovered.erase(std::remove_if(uncovered.begin(), uncovered.end(),
-                                   [&](const UncoveredPoints::Point &u) {
-                                     return u.sq_dist <= u.cell * u.cell;
-                                   }),
-                    uncovered.end());
+  if (uncovered->empty()) return;
+  const KdTree3 &tree = surface.tree();
+  ParallelFor(uncovered->size(), threads, [&](size_t k) {
+    UncoveredPoints::Point &u = (*uncovered)[k];
+    const Vec3 &q = input[u.index];
+    const MlsProjection proj = surface.Project(q);
+    if (!proj.ok) return;
+    const Neighbour nb = tree.Nearest(proj.point);
+    const double h = patches.patches[patch_of_point[nb.index]].frame.cell_size;
+    if (nb.sq_dist > 4.0 * h * h) return;
+    u.sq_dist = std::min(u.sq_dist, (proj.point - q).squaredNorm());
+  });
+  uncovered->erase(std::remove_if(uncovered->begin(), uncovered->end(),
+                                  [&](const UncoveredPoints::Point &u) {
+                                    return u.sq_dist <= u.cell * u.cell;
+                                  }),
+                   uncovered->end());
+}
+
+// The decoded points' MLS surface (its spacings made for the projections it serves), whose
+// k-d tree serves the nearest patch points too: one tree of them, not two. Null for fewer
+// than 8 points.
+std::unique_ptr<MlsSurface> UncoveredSurface(const PointList &resampled) {
+  if (resampled.size() < 8) return nullptr;
+  MlsOptions mls = MetricsOptions().mls;
+  mls.spacing_on_demand = true;  // for a few projections
+  return std::make_unique<MlsSurface>(resampled, mls);
+}
+
+}  // namespace
+
+UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patches,
+                                    const PointList &resampled,
+                                    const std::vector<uint32_t> &patch_of_point, int threads,
+                                    uint32_t track_patch_points) {
+  // Candidates: farther than a cell from the nearest patch point. Collected per block of
+  // input points and joined in order: no per-input-point array stands beside the surface
+  // below or the encoder's decoded points (17 bytes per input point were a grid-search
+  // candidate's peak, dragon at 2 bpp).
+  UncoveredPoints out;
+  out.tracked_patch_points = track_patch_points;
+  std::vector<UncoveredPoints::Point> &uncovered = out.points;
+  const std::unique_ptr<MlsSurface> surface = UncoveredSurface(resampled);
+  if (resampled.empty()) {
+    for (size_t i = 0; i < input.size(); ++i)
+      uncovered.push_back({static_cast<uint32_t>(i), 0.0, 0.0});
+    return out;  // no patch to track
   }
+  constexpr size_t kBlock = 4096;
+  const size_t block_count = (input.size() + kBlock - 1) / kBlock;
+  std::vector<std::vector<UncoveredPoints::Point>> blocks(block_count);
+  // The tracked lists' blocks in pages too (beside the surface, on the heap they would stay
+  // resident as holes below it).
+  std::vector<std::vector<UncoveredPoints::Tracked, PageAllocator<UncoveredPoints::Tracked>>>
+      tracked(block_count);
+  std::vector<std::vector<UncoveredPoints::Candidate, PageAllocator<UncoveredPoints::Candidate>>>
+      candidates(block_count);
+  std::unique_ptr<KdTree3> own_tree;
+  if (surface == nullptr) own_tree = std::make_unique<KdTree3>(resampled);
+  const KdTree3 &tree = surface != nullptr ? surface->tree() : *own_tree;
+  ParallelFor(blocks.size(), threads, [&](size_t b) {
+    const size_t end = std::min(input.size(), (b + 1) * kBlock);
+    for (size_t i = b * kBlock; i < end; ++i) {
+      const Neighbour nb = tree.Nearest(input[i]);
+      const uint32_t patch = patch_of_point[nb.index];
+      const double h = patches.patches[patch].frame.cell_size;
+      const UncoveredPoints::Point point{static_cast<uint32_t>(i), nb.sq_dist, h};
+      const bool candidate = nb.sq_dist > h * h;
+      if (candidate) blocks[b].push_back(point);
+      if (track_patch_points == 0) continue;
+      if (candidate) candidates[b].push_back({point, patch});
+      if (patches.patches[patch].source_points <= track_patch_points)
+        tracked[b].push_back({point.index, patch});
+    }
+  });
+  size_t tracked_count = 0, candidate_count = 0;
+  for (size_t b = 0; b < block_count; ++b) {
+    tracked_count += tracked[b].size();
+    candidate_count += candidates[b].size();
+  }
+  out.near_tracked.reserve(tracked_count);
+  out.candidates.reserve(candidate_count);
+  for (size_t b = 0; b < block_count; ++b) {
+    uncovered.insert(uncovered.end(), blocks[b].begin(), blocks[b].end());
+    out.near_tracked.insert(out.near_tracked.end(), tracked[b].begin(), tracked[b].end());
+    out.candidates.insert(out.candidates.end(), candidates[b].begin(), candidates[b].end());
+  }
+  if (surface != nullptr)
+    SpareCandidatesNearSurface(input, patches, *surface, patch_of_point, threads, &uncovered);
+  return out;
+}
+
+StatusOr<UncoveredPoints> FindUncoveredPointsWithout(
+    const PointList &input, const PatchSet &full, const UncoveredPoints &found,
+    const std::vector<uint8_t> &drop, const PatchSet &patches, const PointList &resampled,
+    const std::vector<uint32_t> &patch_of_point, int threads) {
+  if (drop.size() != full.patches.size())
+    return InternalError("FindUncoveredPointsWithout: one flag per patch needed");
+  size_t kept = 0;
+  for (size_t i = 0; i < drop.size(); ++i) {
+    if (!drop[i]) {
+      ++kept;
+      continue;
+    }
+    if (full.patches[i].source_points > found.tracked_patch_points)
+      return InternalError("FindUncoveredPointsWithout: a dropped patch was not tracked");
+  }
+  if (kept != patches.patches.size())
+    return InternalError("FindUncoveredPointsWithout: the patches are not the kept ones");
+  if (kept == 0) return FindUncoveredPoints(input, patches, resampled, patch_of_point, threads);
+  // The first test: kept candidates stand as they were; the input points nearest to a
+  // dropped patch (candidates or not) are searched again among the kept patches.
+  std::vector<UncoveredPoints::Point> uncovered;
+  std::vector<uint32_t> again;
+  for (const UncoveredPoints::Candidate &c : found.candidates)
+    if (!drop[c.patch]) uncovered.push_back(c.point);
+  for (const UncoveredPoints::Tracked &t : found.near_tracked)
+    if (drop[t.patch]) again.push_back(t.index);
+  const std::unique_ptr<MlsSurface> surface = UncoveredSurface(resampled);
+  std::unique_ptr<KdTree3> own_tree;
+  if (surface == nullptr) own_tree = std::make_unique<KdTree3>(resampled);
+  const KdTree3 &tree = surface != nullptr ? surface->tree() : *own_tree;
+  std::vector<UncoveredPoints::Point> searched(again.size());
+  std::vector<uint8_t> is_candidate(again.size(), 0);
+  ParallelFor(again.size(), threads, [&](size_t k) {
+    const Neighbour nb = tree.Nearest(input[again[k]]);
+    const double h = patches.patches[patch_of_point[nb.index]].frame.cell_size;
+    searched[k] = {again[k], nb.sq_dist, h};
+    is_candidate[k] = nb.sq_dist > h * h;
+  });
+  for (size_t k = 0; k < again.size(); ++k)
+    if (is_candidate[k]) uncovered.push_back(searched[k]);
+  // In input order, as the search of the subset gives them.
+  std::sort(uncovered.begin(), uncovered.end(),
+            [](const UncoveredPoints::Point &a, const UncoveredPoints::Point &b) {
+              return a.index < b.index;
+            });
+  if (surface != nullptr)
+    SpareCandidatesNearSurface(input, patches, *surface, patch_of_point, threads, &uncovered);
+  UncoveredPoints out;
+  out.points = std::move(uncovered);
   return out;
 }
 

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "hfcore/coding/syntax.h"
+#include "hfcore/heap.h"
 #include "hfcore/patch.h"
 #include "hfcore/status.h"
 #include "hfcore/types.h"
@@ -51,13 +52,45 @@ struct UncoveredPoints {
     double cell;     // cell side of the nearest resampled point's patch
   };
   std::vector<Point> points;
+  // What FindUncoveredPointsWithout needs of this set: the input points whose nearest
+  // resampled point lies in a patch of at most `tracked_patch_points` source points, with
+  // that patch (8 bytes each; dragon at 2 bpp has 11,000), and the first test's candidates
+  // (farther than their nearest point's cell) with theirs, before the surface spared some.
+  // Empty where nothing was tracked.
+  struct Tracked {
+    uint32_t index;  // into the input
+    uint32_t patch;
+  };
+  struct Candidate {
+    Point point;
+    uint32_t patch;
+  };
+  // In pages of their own (kept in the grid search's memo while large buffers come and go):
+  // from the heap, they and their blocks raised dragon's peak at 2 bpp by 2 MB for 0.2 MB of
+  // entries; from pages by about 0.8 MB.
+  uint32_t tracked_patch_points = 0;
+  std::vector<Tracked, PageAllocator<Tracked>> near_tracked;
+  std::vector<Candidate, PageAllocator<Candidate>> candidates;
 };
 
 // `resampled` are the patches' points in ReconstructPoints order, `patch_of_point` their
-// patches.
+// patches. Patches of up to `track_patch_points` source points are tracked for
+// FindUncoveredPointsWithout (0: none).
 UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patches,
                                     const PointList &resampled,
-                                    const std::vector<uint32_t> &patch_of_point, int threads);
+                                    const std::vector<uint32_t> &patch_of_point, int threads,
+                                    uint32_t track_patch_points = 0);
+
+// FindUncoveredPoints for the patches of `full` whose `drop` flags are 0 (`patches`, in
+// their order; `resampled` and `patch_of_point` theirs), from what was found for all of
+// `full` (`found`): an input point whose nearest resampled point is kept keeps it, so only
+// those nearest to a dropped patch are searched again. The same result as a search of the
+// subset, but for exact ties of distance between patches. Fails if a dropped patch was not
+// tracked.
+StatusOr<UncoveredPoints> FindUncoveredPointsWithout(
+    const PointList &input, const PatchSet &full, const UncoveredPoints &found,
+    const std::vector<uint8_t> &drop, const PatchSet &patches, const PointList &resampled,
+    const std::vector<uint32_t> &patch_of_point, int threads);
 
 // `uncovered` as FindUncoveredPoints gives them for the patches of the cut. `lambda` is the
 // cut's bits per unit of squared error (0: lossless). The layer takes at most `max_bytes`:
