@@ -21,6 +21,13 @@
 
 namespace {
 
+// The torus the patch tests code, and its prepared height field.
+struct PreparedTorus {
+  hftest::SampledSurface torus = hftest::SampleTorus(1.0, 0.35, 0.05);
+  hf::StatusOr<hf::PreparedHeightField> prepared =
+      hf::PrepareHeightField(torus.points, &torus.normals, hf::CodecOptions());
+};
+
 hf::StreamHeader Stream() {
   hf::StreamHeader s;
   s.box_min = {-3.0f, 1.5f, 10.0f};
@@ -187,11 +194,9 @@ TEST(PointLayer, DamagedStreamsDecodeOrFailNeverCrash) {
 namespace {
 
 TEST(PointLayerPatches, DroppedPatchesLeaveAValidSection) {
-  const hftest::SampledSurface torus = hftest::SampleTorus(1.0, 0.35, 0.05);
-  hf::CodecOptions options;
-  auto prepared = hf::PrepareHeightField(torus.points, &torus.normals, options);
-  ASSERT_TRUE(prepared.ok()) << prepared.status().message();
-  const hf::PreparedHeightField &full = prepared.value();
+  const PreparedTorus t;
+  ASSERT_TRUE(t.prepared.ok()) << t.prepared.status().message();
+  const hf::PreparedHeightField &full = t.prepared.value();
   const size_t n = full.patches.patches.size();
   ASSERT_GE(n, 3u);
   std::vector<uint8_t> drop(n, 0);
@@ -226,11 +231,10 @@ TEST(PointLayerPatches, DroppedPatchesLeaveAValidSection) {
 // The uncovered points of a set without some patches, from the full set's: the same as a
 // search of the subset (the trials' dropped small patches).
 TEST(PointLayerPatches, UncoveredPointsWithoutSomePatchesAreTheSubsetsOwn) {
-  const hftest::SampledSurface torus = hftest::SampleTorus(1.0, 0.35, 0.05);
-  hf::CodecOptions options;
-  auto prepared = hf::PrepareHeightField(torus.points, &torus.normals, options);
-  ASSERT_TRUE(prepared.ok()) << prepared.status().message();
-  const hf::PreparedHeightField &full = prepared.value();
+  const PreparedTorus t;
+  ASSERT_TRUE(t.prepared.ok()) << t.prepared.status().message();
+  const hf::PreparedHeightField &full = t.prepared.value();
+  const hftest::SampledSurface &torus = t.torus;
   const size_t n = full.patches.patches.size();
   ASSERT_GE(n, 4u);
   hf::PointList input = torus.points;
@@ -292,11 +296,10 @@ TEST(PointLayerPatches, UncoveredPointsWithoutSomePatchesAreTheSubsetsOwn) {
 namespace {
 
 TEST(PointLayerChoice, OverTheCapCellsGrowBeforePointsAreLeftOut) {
-  const hftest::SampledSurface torus = hftest::SampleTorus(1.0, 0.35, 0.05);
-  hf::CodecOptions options;
-  auto prepared = hf::PrepareHeightField(torus.points, &torus.normals, options);
-  ASSERT_TRUE(prepared.ok()) << prepared.status().message();
-  const hf::PreparedHeightField &full = prepared.value();
+  const PreparedTorus t;
+  ASSERT_TRUE(t.prepared.ok()) << t.prepared.status().message();
+  const hf::PreparedHeightField &full = t.prepared.value();
+  const hftest::SampledSurface &torus = t.torus;
   std::vector<uint32_t> patch_of_point;
   const hf::PointList resampled = hf::ReconstructPoints(full.patches, &patch_of_point);
   // 2,000 points far off the torus (above and below it): nothing carries them.

@@ -53,14 +53,22 @@ void SpareCandidatesNearSurface(const PointList &input, const PatchSet &patches,
 }
 
 // The decoded points' MLS surface (its spacings made for the projections it serves), whose
-// k-d tree serves the nearest patch points too: one tree of them, not two. Null for fewer
-// than 8 points.
-std::unique_ptr<MlsSurface> UncoveredSurface(const PointList &resampled) {
-  if (resampled.size() < 8) return nullptr;
-  MlsOptions mls = MetricsOptions().mls;
-  mls.spacing_on_demand = true;  // for a few projections
-  return std::make_unique<MlsSurface>(resampled, mls);
-}
+// k-d tree serves the nearest patch points too: one tree of them, not two. Fewer than 8
+// points have no surface, only a tree.
+struct UncoveredSearch {
+  std::unique_ptr<MlsSurface> surface;
+  std::unique_ptr<KdTree3> own_tree;
+  explicit UncoveredSearch(const PointList &resampled) {
+    if (resampled.size() >= 8) {
+      MlsOptions mls = MetricsOptions().mls;
+      mls.spacing_on_demand = true;  // for a few projections
+      surface = std::make_unique<MlsSurface>(resampled, mls);
+    } else {
+      own_tree = std::make_unique<KdTree3>(resampled);
+    }
+  }
+  const KdTree3 &tree() const { return surface != nullptr ? surface->tree() : *own_tree; }
+};
 
 }  // namespace
 
@@ -75,12 +83,13 @@ UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patc
   UncoveredPoints out;
   out.tracked_patch_points = track_patch_points;
   std::vector<UncoveredPoints::Point> &uncovered = out.points;
-  const std::unique_ptr<MlsSurface> surface = UncoveredSurface(resampled);
   if (resampled.empty()) {
     for (size_t i = 0; i < input.size(); ++i)
       uncovered.push_back({static_cast<uint32_t>(i), 0.0, 0.0});
     return out;  // no patch to track
   }
+  const UncoveredSearch search(resampled);
+  const KdTree3 &tree = search.tree();
   constexpr size_t kBlock = 4096;
   const size_t block_count = (input.size() + kBlock - 1) / kBlock;
   std::vector<std::vector<UncoveredPoints::Point>> blocks(block_count);
@@ -90,9 +99,6 @@ UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patc
       tracked(block_count);
   std::vector<std::vector<UncoveredPoints::Candidate, PageAllocator<UncoveredPoints::Candidate>>>
       candidates(block_count);
-  std::unique_ptr<KdTree3> own_tree;
-  if (surface == nullptr) own_tree = std::make_unique<KdTree3>(resampled);
-  const KdTree3 &tree = surface != nullptr ? surface->tree() : *own_tree;
   ParallelFor(blocks.size(), threads, [&](size_t b) {
     const size_t end = std::min(input.size(), (b + 1) * kBlock);
     for (size_t i = b * kBlock; i < end; ++i) {
@@ -120,8 +126,9 @@ UncoveredPoints FindUncoveredPoints(const PointList &input, const PatchSet &patc
     out.near_tracked.insert(out.near_tracked.end(), tracked[b].begin(), tracked[b].end());
     out.candidates.insert(out.candidates.end(), candidates[b].begin(), candidates[b].end());
   }
-  if (surface != nullptr)
-    SpareCandidatesNearSurface(input, patches, *surface, patch_of_point, threads, &uncovered);
+  if (search.surface != nullptr)
+    SpareCandidatesNearSurface(input, patches, *search.surface, patch_of_point, threads,
+                               &uncovered);
   return out;
 }
 
@@ -142,7 +149,8 @@ StatusOr<UncoveredPoints> FindUncoveredPointsWithout(
   }
   if (kept != patches.patches.size())
     return InternalError("FindUncoveredPointsWithout: the patches are not the kept ones");
-  if (kept == 0) return FindUncoveredPoints(input, patches, resampled, patch_of_point, threads);
+  if (kept == 0 || resampled.empty())
+    return FindUncoveredPoints(input, patches, resampled, patch_of_point, threads);
   // The first test: kept candidates stand as they were; the input points nearest to a
   // dropped patch (candidates or not) are searched again among the kept patches.
   std::vector<UncoveredPoints::Point> uncovered;
@@ -151,27 +159,23 @@ StatusOr<UncoveredPoints> FindUncoveredPointsWithout(
     if (!drop[c.patch]) uncovered.push_back(c.point);
   for (const UncoveredPoints::Tracked &t : found.near_tracked)
     if (drop[t.patch]) again.push_back(t.index);
-  const std::unique_ptr<MlsSurface> surface = UncoveredSurface(resampled);
-  std::unique_ptr<KdTree3> own_tree;
-  if (surface == nullptr) own_tree = std::make_unique<KdTree3>(resampled);
-  const KdTree3 &tree = surface != nullptr ? surface->tree() : *own_tree;
+  const UncoveredSearch search(resampled);
   std::vector<UncoveredPoints::Point> searched(again.size());
-  std::vector<uint8_t> is_candidate(again.size(), 0);
   ParallelFor(again.size(), threads, [&](size_t k) {
-    const Neighbour nb = tree.Nearest(input[again[k]]);
+    const Neighbour nb = search.tree().Nearest(input[again[k]]);
     const double h = patches.patches[patch_of_point[nb.index]].frame.cell_size;
     searched[k] = {again[k], nb.sq_dist, h};
-    is_candidate[k] = nb.sq_dist > h * h;
   });
-  for (size_t k = 0; k < again.size(); ++k)
-    if (is_candidate[k]) uncovered.push_back(searched[k]);
+  for (const UncoveredPoints::Point &s : searched)
+    if (s.sq_dist > s.cell * s.cell) uncovered.push_back(s);
   // In input order, as the search of the subset gives them.
   std::sort(uncovered.begin(), uncovered.end(),
             [](const UncoveredPoints::Point &a, const UncoveredPoints::Point &b) {
               return a.index < b.index;
             });
-  if (surface != nullptr)
-    SpareCandidatesNearSurface(input, patches, *surface, patch_of_point, threads, &uncovered);
+  if (search.surface != nullptr)
+    SpareCandidatesNearSurface(input, patches, *search.surface, patch_of_point, threads,
+                               &uncovered);
   UncoveredPoints out;
   out.points = std::move(uncovered);
   return out;
